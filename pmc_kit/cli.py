@@ -42,6 +42,8 @@ class _Group(click.Group):
                       message="%(prog)s %(version)s")
 def main() -> None:
     """pmc_kit: LTL planning, model checking and imitative learning for robots."""
+    from ._memory import keep_freed_memory
+    keep_freed_memory()
 
 
 @main.command("ltl")

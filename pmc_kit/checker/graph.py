@@ -51,15 +51,30 @@ __all__ = [
 
 
 # --------------------------------------------------------------------------- helpers
-def concat_ranges(starts: np.ndarray, ends: np.ndarray) -> np.ndarray:
-    """``np.concatenate([np.arange(a, b) for a, b in zip(starts, ends)])``, vectorised (int64)."""
+def concat_ranges(starts: np.ndarray, ends: np.ndarray, dtype=np.int64) -> np.ndarray:
+    """``np.concatenate([np.arange(a, b) for a, b in zip(starts, ends)])``, vectorised.
+
+    One output allocation: ones with the jump to each range's start written at its
+    first position, then a cumulative sum in place.  ``dtype`` (default int64) may be
+    int32 when every index fits.
+    """
     starts = np.asarray(starts, dtype=np.int64)
-    lens = np.asarray(ends, dtype=np.int64) - starts
+    ends = np.asarray(ends, dtype=np.int64)
+    lens = ends - starts
+    nz = lens > 0
+    if not nz.all():
+        starts, ends, lens = starts[nz], ends[nz], lens[nz]
     total = int(lens.sum())
     if total == 0:
-        return np.zeros(0, np.int64)
-    offs = np.cumsum(lens) - lens
-    return np.repeat(starts - offs, lens) + np.arange(total, dtype=np.int64)
+        return np.zeros(0, dtype)
+    out = np.ones(total, dtype)
+    first = np.cumsum(lens) - lens
+    jump = np.empty(len(starts), np.int64)
+    jump[0] = starts[0]
+    jump[1:] = starts[1:] - (ends[:-1] - 1)
+    out[first] = jump
+    np.cumsum(out, out=out)
+    return out
 
 
 def _prefix_counts(values: np.ndarray) -> np.ndarray:
@@ -150,11 +165,18 @@ class ModelStructure:
         return np.repeat(np.arange(self.n, dtype=np.int32), np.diff(self.gsp))
 
     @cached_property
-    def _reverse(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        order = np.argsort(self.gcol, kind="stable")
-        ptr = np.zeros(self.n + 1, np.int64)
-        np.cumsum(np.bincount(self.gcol, minlength=self.n), out=ptr[1:])
-        return ptr, self.entry_choice[order], self.entry_state[order]
+    def _reverse(self) -> tuple[np.ndarray, np.ndarray]:
+        # transpose of the c x n graph matrix: a counting sort in C (scipy's tocsc)
+        idt = np.int32 if max(len(self.gcol), self.c, self.n) < 2**31 - 1 else np.int64
+        A = sp.csr_matrix((np.ones(len(self.gcol), np.int8), self.gcol.astype(idt),
+                           self.grs.astype(idt)), shape=(self.c, self.n))
+        R = A.tocsc()
+        return R.indptr.astype(np.int64, copy=False), R.indices
+
+    @cached_property
+    def _stamp(self) -> tuple[np.ndarray, np.ndarray]:
+        """Scratch arrays (per choice, per state) for sort-free deduplication."""
+        return np.zeros(self.c, np.int64), np.zeros(self.n, np.int64)
 
     @property
     def rev_ptr(self) -> np.ndarray:
@@ -169,7 +191,51 @@ class ModelStructure:
     @property
     def rev_state(self) -> np.ndarray:
         """Source state of each reverse entry."""
-        return self._reverse[2]
+        return self.choice_state[self.rev_choice]
+
+    @cached_property
+    def sgraph(self) -> tuple[np.ndarray, np.ndarray]:
+        """``(indptr int64[n+1], indices int32[])``: the state graph without duplicate
+        edges (``s -> t`` iff some choice of ``s`` reaches ``t``); the order of the
+        successors within a row is unspecified.
+        Builders that know it already (the product) hand it over with
+        :func:`seed_state_graph`."""
+        G = sp.csr_matrix((np.ones(len(self.gcol), np.int8), np.array(self.gcol, np.int32),
+                           np.array(self.gsp, np.int64)), shape=(self.n, self.n))
+        G.sum_duplicates()
+        return G.indptr.astype(np.int64, copy=False), G.indices.astype(np.int32, copy=False)
+
+    @cached_property
+    def sgraph_src(self) -> np.ndarray:
+        """``int32[]``: source state of each edge of :attr:`sgraph`."""
+        ptr, _ = self.sgraph
+        return np.repeat(np.arange(self.n, dtype=np.int32), np.diff(ptr))
+
+    def choices_leaving(self, states: np.ndarray, key: np.ndarray,
+                        choice_mask: np.ndarray | None = None) -> np.ndarray:
+        """The choices of ``states`` (in ``choice_mask``) with a graph entry into a state
+        whose ``key`` differs from the key of the choice's state (sorted ``int64``)."""
+        states = np.asarray(states, dtype=np.int64)
+        edt = np.int32 if len(self.gcol) < 2**31 - 1 else np.int64
+        lens = self.rg[states + 1] - self.rg[states]
+        chs = concat_ranges(self.rg[states], self.rg[states + 1])
+        own = np.repeat(key[states], lens)
+        if choice_mask is not None:
+            keep = choice_mask[chs]
+            chs, own = chs[keep], own[keep]
+        lo, hi = self.grs[chs], self.grs[chs + 1]
+        ptr = np.zeros(len(chs) + 1, np.int64)
+        np.cumsum(hi - lo, out=ptr[1:])
+        hit = key[self.gcol[concat_ranges(lo, hi, edt)]] != np.repeat(own, hi - lo)
+        return chs[_segment_any(hit, ptr)]
+
+    @cached_property
+    def sgraph_rev(self) -> tuple[np.ndarray, np.ndarray]:
+        """``(indptr, indices)`` of the reverse of :attr:`sgraph` (predecessors per state)."""
+        ptr, ind = self.sgraph
+        G = sp.csr_matrix((np.ones(len(ind), np.int8), ind, ptr), shape=(self.n, self.n))
+        R = G.tocsc()
+        return R.indptr.astype(np.int64, copy=False), R.indices.astype(np.int32, copy=False)
 
     @cached_property
     def matrix(self) -> sp.csr_matrix:
@@ -202,6 +268,13 @@ def structure(model) -> ModelStructure:
     except TypeError:
         pass
     return st
+
+
+def seed_state_graph(model, indptr: np.ndarray, indices: np.ndarray) -> None:
+    """Hand the duplicate-free state graph of ``model`` to its cached structure
+    (see :attr:`ModelStructure.sgraph`); the caller guarantees it is that graph."""
+    structure(model).__dict__["sgraph"] = (np.asarray(indptr, np.int64),
+                                           np.asarray(indices, np.int32))
 
 
 def choices_of_states(model, states: np.ndarray) -> np.ndarray:
@@ -298,15 +371,20 @@ def exists_reach(model, target, region=None, choice_mask=None, *,
     n = S.n
     target = _mask(target, n, False)
     reg = _mask(region, n, True) & ~target
-    keep = reg[S.rev_state]
+    if choice_mask is None:
+        # predecessors of the state graph without duplicates (fewer edges)
+        rptr, rsrc = S.sgraph_rev
+    else:
+        rptr, rsrc = S.rev_ptr, S.rev_state
+    keep = reg[rsrc]
     if choice_mask is not None:
         keep &= _mask(choice_mask, S.c, True)[S.rev_choice]
     cs = _prefix_counts(keep)
     tgt = np.flatnonzero(target).astype(np.int32 if n < 2**31 - 2 else np.int64)
     indptr = np.empty(n + 2, cs.dtype if len(keep) + n < 2**31 - 1 else np.int64)
-    indptr[: n + 1] = cs[S.rev_ptr]
+    indptr[: n + 1] = cs[rptr]
     indptr[n + 1] = indptr[n] + len(tgt)
-    indices = np.concatenate([S.rev_state[keep], tgt])
+    indices = np.concatenate([rsrc[keep], tgt])
     if indptr.dtype != indices.dtype:
         indices = indices.astype(indptr.dtype)
     G = sp.csr_matrix((np.ones(len(indices)), indices, indptr), shape=(n + 1, n + 1))
@@ -384,22 +462,37 @@ def _propagate(S, live, cnt, pool, frontier) -> None:
     and for removals (:func:`_cascade`: killed = "may enter a removed state").
     The result does not depend on the processing order.
     """
+    if len(frontier) == 0:
+        return
     rev_ptr, rev_choice, cstate = S.rev_ptr, S.rev_choice, S.choice_state
+    cstamp, sstamp = S._stamp
+    idt = np.int32 if len(rev_choice) < 2**31 - 1 else np.int64
     frontier = np.asarray(frontier, dtype=np.int64)
     while frontier.size:
         if frontier.size <= _SCALAR_FRONTIER:
             frontier = _propagate_scalar(rev_ptr, rev_choice, cstate, live, cnt, pool,
                                          frontier.tolist())
             continue
-        ch = rev_choice[concat_ranges(rev_ptr[frontier], rev_ptr[frontier + 1])]
-        ch = np.unique(ch[live[ch]])
+        ch = rev_choice[concat_ranges(rev_ptr[frontier], rev_ptr[frontier + 1], idt)]
+        ch = _distinct(ch[live[ch]], cstamp)
         if ch.size == 0:
             break
         live[ch] = False
-        st, k = np.unique(cstate[ch], return_counts=True)
-        cnt[st] -= k
+        st = cstate[ch]
+        np.subtract.at(cnt, st, 1)
+        st = _distinct(st, sstamp)
         frontier = st[(cnt[st] == 0) & pool[st]]
         pool[frontier] = False
+
+
+def _distinct(x: np.ndarray, stamp: np.ndarray) -> np.ndarray:
+    """The distinct values of ``x`` (in the order of their last occurrence), without a
+    sort: ``stamp`` is a scratch array indexed by the values."""
+    if x.size <= 1:
+        return x
+    pos = np.arange(x.size, dtype=np.int64)
+    stamp[x] = pos
+    return x[stamp[x] == pos]
 
 
 def _propagate_scalar(rev_ptr, rev_choice, cstate, live, cnt, pool, queue: list) -> np.ndarray:
@@ -455,7 +548,7 @@ def prob0e(model, target, stay=None) -> np.ndarray:
     return ~forall_reach(model, target, stay)
 
 
-def prob1e(model, target, stay=None, *, return_choices: bool = False):
+def prob1e(model, target, stay=None, *, return_choices: bool = False, reach=None):
     """States with ``Pmax(stay U target) = 1`` (nested fixpoint of [BK08, Alg. 45]).
 
     The outer greatest fixpoint removes states that cannot reach the target
@@ -466,13 +559,20 @@ def prob1e(model, target, stay=None, *, return_choices: bool = False):
     With ``return_choices=True`` also returns ``int32[n]``: for each such
     non-target state a choice that stays in the set and moves closer to the
     target (a memoryless scheduler achieving probability 1); ``-1`` elsewhere.
+    ``reach`` may pass the already computed complement of :func:`prob0a`.
     """
     S = structure(model)
     target = _mask(target, S.n, False)
     stay = _mask(stay, S.n, True)
-    u = exists_reach(S, target, stay)
+    u = exists_reach(S, target, stay) if reach is None else _mask(reach, S.n, False)
     cand = u & ~target
-    alive = all_successors_in(S, u) & cand[S.choice_state]
+    if not cand.any():
+        return (target.copy(), np.full(S.n, -1, np.int32)) if return_choices else target.copy()
+    alive = cand[S.choice_state]
+    # only states with an edge leaving u can have choices that leave it
+    sptr, sind = S.sgraph
+    sus = np.flatnonzero(cand & _segment_any(~u[sind], sptr))
+    alive[S.choices_leaving(sus, u.astype(np.int8))] = False
     cnt = np.bincount(S.choice_state[alive], minlength=S.n).astype(np.int64)
     _cascade(S, alive, cnt, cand, np.flatnonzero(cand & (cnt == 0)))
     while True:

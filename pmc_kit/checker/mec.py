@@ -20,8 +20,8 @@ import numpy as np
 import scipy.sparse as sp
 from scipy.sparse.csgraph import connected_components
 
-from .graph import (_cascade, _mask, _relabel_by_min_state, _segment_all, _segment_any,
-                    concat_ranges, structure)
+from .graph import (_cascade, _mask, _prefix_counts, _relabel_by_min_state, _segment_all,
+                    _segment_any, concat_ranges, structure)
 
 __all__ = ["MecDecomposition", "mec_decomposition"]
 
@@ -87,32 +87,56 @@ def mec_decomposition(model, state_mask=None, choice_mask=None, *,
     st_in = _mask(state_mask, n, True).copy()
     cstate = S.choice_state
     grs, gcol = S.grs, S.gcol
+    sptr, sind = S.sgraph
     # invariant: alive choices belong to st_in states and stay inside st_in;
     # every st_in state has an alive choice (cnt > 0)
-    alive = _mask(choice_mask, c, True) & st_in[cstate] & _segment_all(st_in[gcol], grs)
+    alive = _mask(choice_mask, c, True) & st_in[cstate]
+    if not st_in.all():
+        # only states with an edge leaving the candidates can have choices that leave
+        sus = np.flatnonzero(st_in & _segment_any(~st_in[sind], sptr))
+        alive[S.choices_leaving(sus, st_in.astype(np.int8))] = False
     cnt = np.bincount(cstate[alive], minlength=n).astype(np.int64)
     seed = np.flatnonzero(st_in & (cnt == 0))
     _cascade(S, alive, cnt, st_in, seed)
     rounds = 0
     lab = np.zeros(n, np.int64)
+    edt = np.int32 if len(gcol) < 2**31 - 1 else np.int64
     while True:
         rounds += 1
         if max_rounds is not None and rounds > max_rounds:
             raise RuntimeError(f"MEC decomposition did not converge within {max_rounds} rounds")
         chs = np.flatnonzero(alive)
-        lo, hi = grs[chs], grs[chs + 1]
-        ptr = np.zeros(len(chs) + 1, np.int64)
-        np.cumsum(hi - lo, out=ptr[1:])
-        ecol = gcol[concat_ranges(lo, hi)]
-        esrc = np.repeat(cstate[chs], hi - lo)
-        indptr = np.zeros(n + 1, np.int64)
-        np.cumsum(np.bincount(esrc, minlength=n), out=indptr[1:])
-        G = sp.csr_matrix((np.ones(len(ecol), np.int8), ecol, indptr), shape=(n, n))
-        _, lab = connected_components(G, directed=True, connection="strong")
-        leave = _segment_any(lab[ecol] != lab[esrc], ptr)
-        if not leave.any():
-            break
-        dead = chs[leave]
+        if rounds == 1:
+            # first round: the state graph without duplicate edges, restricted to the
+            # candidates, is a cheap over-approximation of the graph of the alive
+            # choices; its SCCs are coarser, so removing the choices that leave them
+            # removes no end component, and a later round uses the exact graph
+            keep = st_in[sind] & st_in[S.sgraph_src]
+            G = sp.csr_matrix((np.ones(int(keep.sum()), np.int8), sind[keep],
+                               _prefix_counts(keep)[sptr]), shape=(n, n))
+            del keep
+            _, lab = connected_components(G, directed=True, connection="strong")
+            # only states with an edge between two SCCs can have choices that leave
+            cross = lab[sind] != lab[S.sgraph_src]
+            sus = np.flatnonzero(st_in & _segment_any(cross, sptr))
+            del cross
+            dead = S.choices_leaving(sus, lab, alive)
+            if dead.size == 0:
+                continue  # the coarse SCCs may be too coarse: confirm with the exact graph
+        else:
+            lo, hi = grs[chs], grs[chs + 1]
+            ptr = np.zeros(len(chs) + 1, np.int64)
+            np.cumsum(hi - lo, out=ptr[1:])
+            ecol = gcol[concat_ranges(lo, hi, edt)]
+            esrc = np.repeat(cstate[chs], hi - lo)
+            indptr = np.zeros(n + 1, np.int64)
+            np.cumsum(np.bincount(esrc, minlength=n), out=indptr[1:])
+            G = sp.csr_matrix((np.ones(len(ecol), np.int8), ecol, indptr), shape=(n, n))
+            _, lab = connected_components(G, directed=True, connection="strong")
+            dead = chs[_segment_any(lab[ecol] != lab[esrc], ptr)]
+            del ecol, esrc
+            if dead.size == 0:
+                break
         alive[dead] = False
         st, k = np.unique(cstate[dead], return_counts=True)
         cnt[st] -= k

@@ -7,10 +7,12 @@ transition ``s -> s'`` becomes ``(s, q) -> (s', delta(q, L(s')))``.  The letter 
 state is the bitmask of the automaton's propositions that hold there
 (bit ``i`` = ``dra.aps[i]``).
 
-Only the reachable part is built, layer by layer, with index arithmetic on numpy
-arrays (a product state ``(s, q)`` has code ``s * Q + q``); product states are
-numbered in breadth-first order, codes increasing within a layer, so the result is
-deterministic.  Product choices mirror the model's choices one to one
+Only the reachable part is built, with index arithmetic on numpy arrays: one
+breadth-first search (scipy, C speed) over the graph of all pairs ``(s, q)`` (code
+``q * n + s``) finds it, and product states are numbered in the order of their codes
+(automaton state first, then model state), so the result is deterministic and the
+states of one automaton state form one block that copies the model's arrays.
+Product choices mirror the model's choices one to one
 (``orig_choice``), so a product scheduler is directly a finite-memory scheduler of
 the model whose memory is the automaton state.
 """
@@ -24,7 +26,7 @@ import numpy as np
 
 from ..errors import ModelError
 from ..explicit.mdp import SparseMDP
-from .graph import concat_ranges
+from .graph import concat_ranges, seed_state_graph, structure
 
 __all__ = ["Product", "build_product", "state_letters"]
 
@@ -108,51 +110,69 @@ class Product:
         return [(int(self.orig_s[p]), int(self.orig_q[p])) for p in self.mdp.initial]
 
 
-def _successor_codes(model, delta, letters, Q, s, q):
-    """Choices, entries and successor codes of product states ``(s, q)``."""
-    rg, rs = model.row_group_start, model.row_start
-    ch = concat_ranges(rg[s], rg[s + 1])
-    n_ch = rg[s + 1] - rg[s]
-    q_ch = np.repeat(q, n_ch)
-    e = concat_ranges(rs[ch], rs[ch + 1])
-    n_e = rs[ch + 1] - rs[ch]
-    q_e = np.repeat(q_ch, n_e)
-    t = model.col[e].astype(np.int64)
-    qt = delta[q_e, letters[t]].astype(np.int64)
-    return ch, n_ch, e, n_e, t * Q + qt
+#: Above this many edges of the (deduplicated) graph over all (state, automaton state)
+#: pairs the reachable part is explored layer by layer instead of by one breadth-first
+#: search in C.
+_EDGE_LIMIT = 60_000_000
 
 
-#: Above this many product edges (model state edges x automaton states) the reachable
-#: part is explored layer by layer instead of by one breadth-first search in C.
-_EDGE_LIMIT = 40_000_000
+def _model_graph(model) -> tuple[np.ndarray, np.ndarray]:
+    """The model's state graph without duplicate edges (see ``ModelStructure.sgraph``)."""
+    return structure(model).sgraph
 
 
-def _reachable_codes(model, delta, letters, Q, init_codes, max_states):
-    """Reachable product codes in breadth-first order (by distance, then code), computed by
-    one breadth-first search (scipy) over the graph of all ``(s, q)`` pairs; None when that
-    graph would be too large (the caller then explores layer by layer)."""
-    import scipy.sparse as sp
-    from scipy.sparse.csgraph import dijkstra
+def _pair_graph(ptr0, succ0, lsucc, delta, n, Q, init_codes):
+    """CSR over all codes ``q * n + s`` plus a source node ``n * Q`` with edges to the
+    initial codes; rows come out sorted, so no sort is needed."""
+    import scipy.sparse as sps
 
+    m0 = len(succ0)
+    nnz = m0 * Q + len(init_codes)
+    idt = np.int32 if max(nnz, n * Q + 1) < 2**31 - 1 else np.int64
+    indptr = np.empty(n * Q + 2, idt)
+    indices = np.empty(nnz, idt)
+    for q in range(Q):
+        indptr[q * n:(q + 1) * n] = ptr0[:-1] + q * m0
+        blk = indices[q * m0:(q + 1) * m0]
+        np.multiply(delta[q].astype(idt)[lsucc], n, out=blk)
+        blk += succ0
+    indptr[n * Q] = m0 * Q
+    indptr[n * Q + 1] = nnz
+    indices[m0 * Q:] = init_codes
+    return sps.csr_matrix((np.ones(nnz, np.int8), indices, indptr), shape=(n * Q + 1, n * Q + 1))
+
+
+def _reachable_layered(ptr0, succ0, letters, delta, n, Q, init_codes, max_states):
+    """Sorted reachable codes, explored layer by layer (for graphs too large for one search)."""
     from ..errors import LimitExceeded
-    from .graph import structure
 
-    S = structure(model)
-    n = model.num_states
-    pairs = np.unique(S.entry_state.astype(np.int64) * n + S.gcol)
-    if pairs.size * Q > _EDGE_LIMIT or n * Q > 2**31 - 2:
-        return None
-    es, et = pairs // n, pairs % n
-    qs = np.arange(Q, dtype=np.int64)
-    src = (es[:, None] * Q + qs[None, :]).ravel()
-    dst = (et[:, None] * Q + delta[qs[None, :], letters[et][:, None]]).ravel()
-    G = sp.csr_matrix((np.ones(src.size, np.int8), (src, dst)), shape=(n * Q, n * Q))
-    dist = dijkstra(G, directed=True, indices=np.unique(init_codes), unweighted=True,
-                    min_only=True)
-    codes = np.flatnonzero(np.isfinite(dist))
-    if max_states is not None and codes.size > max_states:
-        raise LimitExceeded(f"the product exceeds the limit of {max_states} states")
-    return codes[np.lexsort((codes, dist[codes]))]
+    total = n * Q
+    dense = total <= _DENSE_LIMIT
+    if dense:
+        seen = np.zeros(total, bool)
+    else:
+        visited = np.zeros(0, np.int64)
+    frontier = np.unique(init_codes)
+    count = 0
+    while frontier.size:
+        if dense:
+            seen[frontier] = True
+        else:
+            visited = np.union1d(visited, frontier)
+        count += frontier.size
+        if max_states is not None and count > max_states:
+            raise LimitExceeded(f"the product exceeds the limit of {max_states} states")
+        q, s = frontier // n, frontier % n
+        e = concat_ranges(ptr0[s], ptr0[s + 1])
+        t = succ0[e].astype(np.int64)
+        succ = np.unique(delta[np.repeat(q, ptr0[s + 1] - ptr0[s]), letters[t]].astype(np.int64)
+                         * n + t)
+        if dense:
+            frontier = succ[~seen[succ]]
+        else:
+            pos = np.minimum(np.searchsorted(visited, succ), max(visited.size - 1, 0))
+            frontier = succ[visited[pos] != succ] if visited.size else succ
+    return np.flatnonzero(seen) if dense else visited
 
 
 def build_product(model: SparseMDP, dra, *, labels: Mapping[str, np.ndarray] | None = None,
@@ -180,6 +200,9 @@ def build_product(model: SparseMDP, dra, *, labels: Mapping[str, np.ndarray] | N
     >>> p.initial_pairs(), p.num_states
     ([(0, 0)], 2)
     """
+    import scipy.sparse as sps
+    from scipy.sparse.csgraph import breadth_first_order
+
     from ..errors import LimitExceeded
 
     letters = state_letters(model, dra.aps, labels)
@@ -187,74 +210,96 @@ def build_product(model: SparseMDP, dra, *, labels: Mapping[str, np.ndarray] | N
     Q = int(delta.shape[0])
     n = model.num_states
     init_s = np.asarray(model.initial, dtype=np.int64)
-    init_codes = init_s * Q + delta[dra.init, letters[init_s]].astype(np.int64)
-    total = n * Q
-    dense = total <= _DENSE_LIMIT
-    codes = _reachable_codes(model, delta, letters, Q, init_codes, max_states)
-    if codes is not None:
-        layers = [codes]
-        frontier = np.zeros(0, np.int64)
-        if dense:
-            index = np.full(total, -1, np.int64)
-            index[codes] = np.arange(codes.size)
-    elif dense:
-        index = np.full(total, -1, np.int64)
-        layers, frontier = [], np.unique(init_codes)
-    else:
-        visited = np.zeros(0, np.int64)
-        layers, frontier = [], np.unique(init_codes)
-    count = 0
-    while frontier.size:
-        if dense:
-            index[frontier] = np.arange(count, count + frontier.size)
-        else:
-            visited = np.union1d(visited, frontier)
-        layers.append(frontier)
-        count += frontier.size
-        if max_states is not None and count > max_states:
+    init_codes = delta[dra.init, letters[init_s]].astype(np.int64) * n + init_s
+    ptr0, succ0 = _model_graph(model)
+    lsucc = letters[succ0]
+    # 1. the reachable codes q * n + s (sorted: product states are numbered in this order)
+    G = None
+    if len(succ0) * Q <= _EDGE_LIMIT and n * Q < 2**31 - 2:
+        G = _pair_graph(ptr0, succ0, lsucc, delta, n, Q, init_codes)
+        order = breadth_first_order(G, n * Q, directed=True, return_predecessors=False)
+        seen = np.zeros(n * Q + 1, bool)
+        seen[order] = True
+        codes = np.flatnonzero(seen[:-1])
+        del seen, order
+        if max_states is not None and codes.size > max_states:
             raise LimitExceeded(f"the product exceeds the limit of {max_states} states")
-        s, q = frontier // Q, frontier % Q
-        _, _, _, _, succ = _successor_codes(model, delta, letters, Q, s, q)
-        succ = np.unique(succ)
-        if dense:
-            frontier = succ[index[succ] < 0]
-        else:
-            pos = np.searchsorted(visited, succ)
-            pos = np.minimum(pos, max(visited.size - 1, 0))
-            frontier = succ[visited[pos] != succ] if visited.size else succ
-    codes = np.concatenate(layers) if layers else np.zeros(0, np.int64)
-    if not dense:
-        order = np.argsort(codes, kind="stable")
-        sorted_codes = codes[order]
-
-    def lookup(c: np.ndarray) -> np.ndarray:
-        if dense:
-            return index[c]
-        return order[np.searchsorted(sorted_codes, c)]
-
-    s_all, q_all = codes // Q, codes % Q
+    else:
+        codes = _reachable_layered(ptr0, succ0, letters, delta, n, Q, init_codes, max_states)
     N = codes.size
-    # the choices (and the entries) of a model state are contiguous, so those of product
-    # state (s, q) are the model's blocks of s: build the product arrays block-wise
+    q_all, s_all = codes // n, codes % n
+    bounds = np.searchsorted(codes, np.arange(Q + 1, dtype=np.int64) * n)
+    pdt = np.int32 if N < 2**31 - 1 else np.int64
+    dense_index = n * Q <= _DENSE_LIMIT
+    if dense_index:
+        index = np.full(n * Q, -1, pdt)
+        index[codes] = np.arange(N, dtype=pdt)
+        lookup = index.__getitem__
+    else:
+        def lookup(c):
+            return np.searchsorted(codes, c).astype(pdt)
+    # 2. product arrays, one automaton state at a time: the states (q, s) of one q form a
+    # block whose choices and entries copy those of the model states s in order
     mrg, mrs = model.row_group_start, model.row_start
-    n_ch = mrg[s_all + 1] - mrg[s_all]
-    ch = concat_ranges(mrg[s_all], mrg[s_all + 1])
+    mcol, mprob = model.col, model.prob
+    n_ch = np.diff(mrg)
+    ent = mrs[mrg]                      # entry offset of each model state
+    c_model, m_model = len(mrs) - 1, len(mcol)
+    lt = letters[mcol]                  # letter entered by each model entry
+    del lsucc
+    nch_p = n_ch[s_all]
     rg = np.zeros(N + 1, np.int64)
-    np.cumsum(n_ch, out=rg[1:])
-    sp = mrs[mrg]                        # entry offset of each model state
-    n_es = sp[s_all + 1] - sp[s_all]     # entries per product state
-    e = concat_ranges(sp[s_all], sp[s_all + 1])
-    ent0 = np.zeros(N + 1, np.int64)
-    np.cumsum(n_es, out=ent0[1:])
-    # row_start of product choice c of state p: ent0[p] + (mrs[ch] - sp[s])
-    rs = np.empty(ch.size + 1, np.int64)
-    rs[:-1] = np.repeat(ent0[:-1] - sp[s_all], n_ch) + mrs[ch]
-    rs[-1] = ent0[-1]
-    t = model.col[e].astype(np.int64)
-    lt = letters[model.col]              # letter entered by each model entry
-    L = delta.shape[1]
-    qt = delta.reshape(-1)[np.repeat(q_all * L, n_es) + lt[e]]
-    col = lookup(t * Q + qt)
+    np.cumsum(nch_p, out=rg[1:])
+    C = int(rg[-1])
+    orig_choice = np.empty(C, np.int64)
+    edt = np.int32 if len(mcol) < 2**31 - 1 else np.int64
+    blocks = []                          # (q, model entries or None for all)
+    c0 = 0
+    for q in range(Q):
+        lo, hi = int(bounds[q]), int(bounds[q + 1])
+        if lo == hi:
+            continue
+        s_q = s_all[lo:hi]
+        c1 = int(rg[hi])
+        if hi - lo == n:
+            orig_choice[c0:c1] = np.arange(c_model)
+            e_q = None
+        else:
+            orig_choice[c0:c1] = concat_ranges(mrg[s_q], mrg[s_q + 1], edt)
+            e_q = concat_ranges(ent[s_q], ent[s_q + 1], edt)
+        blocks.append((q, e_q))
+        c0 = c1
+    clen = np.diff(mrs)
+    rs = np.zeros(C + 1, np.int64)
+    np.cumsum(clen[orig_choice], out=rs[1:])
+    M = int(rs[-1])
+    col = np.empty(M, pdt)
+    prob = np.empty(M, np.float64)
+    # codes q' * n + t of the entered states, in int32 when they fit
+    cdt = np.int32 if n * Q < 2**31 - 1 else np.int64
+    lt = lt.astype(cdt)
+    mcol_c = mcol.astype(cdt, copy=False)
+    pos = 0
+    for q, e_q in blocks:
+        dq = delta[q].astype(cdt)
+        if e_q is None:
+            k = m_model
+            code = dq[lt]
+            code *= n
+            code += mcol_c
+            prob[pos:pos + k] = mprob
+        else:
+            k = len(e_q)
+            code = dq[np.take(lt, e_q)]
+            code *= n
+            code += np.take(mcol_c, e_q)
+            np.take(mprob, e_q, out=prob[pos:pos + k])
+        if dense_index:
+            np.take(index, code, out=col[pos:pos + k])
+        else:
+            col[pos:pos + k] = lookup(code)
+        pos += k
+        del code
     # product initial states, in the model's order of initial states
     init = lookup(init_codes)
     _, first = np.unique(init, return_index=True)
@@ -263,7 +308,13 @@ def build_product(model: SparseMDP, dra, *, labels: Mapping[str, np.ndarray] | N
     fin = np.asarray(dra.fin, dtype=bool)[:, q32] if dra.fin.size else np.zeros((0, N), bool)
     inf = np.asarray(dra.inf, dtype=bool)[:, q32] if dra.inf.size else np.zeros((0, N), bool)
     # the arrays were made here for the product: hand them over without copies
-    mdp = SparseMDP._adopt(rg, rs, col, model.prob[e], model.choice_action[ch],
+    mdp = SparseMDP._adopt(rg, rs, col, prob, model.choice_action[orig_choice],
                            model.action_names, {}, init, model.kind, validate=False)
+    if G is not None:
+        # the product's state graph without duplicates: the rows of the pair graph
+        rows = concat_ranges(G.indptr[codes], G.indptr[codes + 1], G.indices.dtype)
+        gptr = np.zeros(N + 1, np.int64)
+        np.cumsum(np.diff(G.indptr)[codes], out=gptr[1:])
+        seed_state_graph(mdp, gptr, lookup(G.indices[rows]).astype(np.int32, copy=False))
     return Product(mdp=mdp, model=model, dra=dra, orig_s=s_all.astype(np.int32), orig_q=q32,
-                   orig_choice=ch, fin=fin, inf=inf, letters=letters)
+                   orig_choice=orig_choice, fin=fin, inf=inf, letters=letters)

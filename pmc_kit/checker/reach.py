@@ -526,9 +526,9 @@ def reach_prob(model, target, stay=None, *, maximize: bool = True, method: str =
     if maximize:
         zero = prob0a(S, tgt, sty)
         if scheduler or method not in SOUND_METHODS:
-            one, one_choices = prob1e(S, tgt, sty, return_choices=True)
+            one, one_choices = prob1e(S, tgt, sty, return_choices=True, reach=~zero)
         else:
-            one = prob1e(S, tgt, sty)
+            one = prob1e(S, tgt, sty, reach=~zero)
     else:
         zero = prob0e(S, tgt, sty)
         one = prob1a(S, tgt, sty, pmin_zero=zero)

@@ -107,13 +107,42 @@ def test_several_initial_states_give_min_and_max():
     assert list(r.initial_values) == [1.0, 0.0]
 
 
-def test_product_is_reachable_part_in_bfs_order():
+def test_product_is_reachable_part_in_code_order():
     m = chain([{"a"}, {"b"}, set()], [1, 2, 2])
     d = translate(parse_ltl("F(a & X b)"))
     p = build_product(m, d)
     assert p.num_states <= m.num_states * d.num_states
-    assert p.orig_s[0] == 0 and p.orig_q[0] == d.delta[d.init, 1]  # initial label a = bit 0
-    assert p.initial_pairs() == [(0, int(d.delta[d.init, 1]))]
+    assert p.initial_pairs() == [(0, int(d.delta[d.init, 1]))]  # initial label a = bit 0
+    # numbered by (automaton state, model state); exactly the pairs reachable from init
+    codes = p.orig_q.astype(np.int64) * m.num_states + p.orig_s
+    assert np.all(np.diff(codes) > 0)
+    seen, todo = {p.initial_pairs()[0]}, [p.initial_pairs()[0]]
+    while todo:
+        s, q = todo.pop()
+        for t in m.col[m.row_start[m.row_group_start[s]]:m.row_start[m.row_group_start[s + 1]]]:
+            nxt = (int(t), int(d.delta[q, p.letters[t]]))
+            if nxt not in seen:
+                seen.add(nxt)
+                todo.append(nxt)
+    assert seen == set(zip(p.orig_s.tolist(), p.orig_q.tolist()))
+
+
+def test_product_graph_is_the_deduplicated_state_graph():
+    """The state graph the product hands to the structure equals the one computed."""
+    from pmc_kit.checker.graph import ModelStructure, structure
+    rng = random.Random(31)
+    for _ in range(40):
+        m = random_model(rng, max_states=9)
+        d = translate(random_formula(rng, rng.randint(1, 9), aps=APS))
+        p = build_product(m, d)
+        seeded = structure(p.mdp).sgraph
+        mdp = p.mdp
+        fresh = ModelStructure(n=mdp.num_states, c=mdp.num_choices,
+                               rg=np.asarray(mdp.row_group_start), rs=np.asarray(mdp.row_start),
+                               col=np.asarray(mdp.col), prob=np.asarray(mdp.prob)).sgraph
+        assert np.array_equal(seeded[0], fresh[0])
+        for a, b in zip(np.split(seeded[1], seeded[0][1:-1]), np.split(fresh[1], fresh[0][1:-1])):
+            assert sorted(a.tolist()) == sorted(b.tolist())
 
 
 def _cases(rng, count, kind):
