@@ -94,19 +94,24 @@ def marked_to_dra(aps, delta: np.ndarray, init: int, marks: list[frozenset], con
     """DRA for a complete deterministic automaton with state marks and a condition."""
     d = _simplify_dnf(dnf(cond))
     delta = np.asarray(delta)
-    n, L = delta.shape
+    L = delta.shape[1]
     multi = [i for i, (_, infs) in enumerate(d) if len(infs) > 1]
 
     def atom(a, m):
         s, neg = a
         return (s in m) != neg
 
-    # per state: which atoms hold
+    # per state: its targets (increasing) with the letters leading there
     groups = []
-    for q in range(n):
-        row = delta[q]
-        targets, inv = np.unique(row, return_inverse=True)
-        groups.append([(int(t), np.flatnonzero(inv.reshape(-1) == k)) for k, t in enumerate(targets)])
+    for row in delta.tolist():
+        by_target: dict[int, list[int]] = {}
+        for l, t in enumerate(row):
+            g = by_target.get(t)
+            if g is None:
+                by_target[t] = [l]
+            else:
+                g.append(l)
+        groups.append([(t, by_target[t]) for t in sorted(by_target)])
     zero = tuple(0 for _ in multi)
 
     def enter(q2, ctr):
@@ -124,7 +129,7 @@ def marked_to_dra(aps, delta: np.ndarray, init: int, marks: list[frozenset], con
         i += 1
         if i % 32 == 0:
             _check_deadline(deadline)
-        row = np.zeros(L, dtype=np.int64)
+        row = [0] * L
         for t, letters in groups[q]:
             key = enter(t, ctr) if multi else (t, zero, frozenset())
             j = index.get(key)
@@ -134,7 +139,8 @@ def marked_to_dra(aps, delta: np.ndarray, init: int, marks: list[frozenset], con
                 if max_states is not None and len(order) > max_states:
                     raise LimitExceeded(f"Boolean combination of automata exceeded "
                                         f"{max_states} states")
-            row[letters] = j
+            for l in letters:
+                row[l] = j
         rows.append(row)
     N = len(order)
     fin = np.zeros((len(d), N), dtype=bool)
@@ -149,7 +155,7 @@ def marked_to_dra(aps, delta: np.ndarray, init: int, marks: list[frozenset], con
                 inf[di, s] = atom(infs[0], m)
             else:
                 inf[di, s] = di in wrapped
-    return DRA(aps, np.vstack(rows), 0, fin, inf).minimize()
+    return DRA(aps, np.array(rows, dtype=np.int64).reshape(N, L), 0, fin, inf).minimize()
 
 
 def _marks(d: DRA, offset: int = 0) -> list[frozenset]:
@@ -183,26 +189,25 @@ def _product(d1: DRA, d2: DRA, op: str, max_states=None, deadline=None) -> DRA:
     index = {(d1.init, d2.init): 0}
     order = [(d1.init, d2.init)]
     rows = []
+    D1, D2 = d1.delta.tolist(), d2.delta.tolist()
     i = 0
     while i < len(order):
         a, b = order[i]
         i += 1
         if i % 32 == 0:
             _check_deadline(deadline)
-        keys = d1.delta[a].astype(np.int64) * d2.num_states + d2.delta[b]
-        u, inv = np.unique(keys, return_inverse=True)
-        inv = inv.reshape(-1)
-        row = np.zeros(L, dtype=np.int64)
-        for k, key in enumerate(u.tolist()):
-            pair = (key // d2.num_states, key % d2.num_states)
+        # the successor pairs in increasing order of (state of d1, state of d2)
+        succ = list(zip(D1[a], D2[b]))
+        ids: dict[tuple[int, int], int] = {}
+        for pair in sorted(set(succ)):
             j = index.get(pair)
             if j is None:
                 j = index[pair] = len(order)
                 order.append(pair)
                 if max_states is not None and len(order) > max_states:
                     raise LimitExceeded(f"product of automata exceeded {max_states} states")
-            row[inv == k] = j
-        rows.append(row)
+            ids[pair] = j
+        rows.append([ids[pair] for pair in succ])
     marks = [m1[a] | m2[b] for a, b in order]
     c1 = _rabin_cond(d1.num_pairs)
     c2 = _rabin_cond(d2.num_pairs, 2 * d1.num_pairs)
@@ -210,8 +215,8 @@ def _product(d1: DRA, d2: DRA, op: str, max_states=None, deadline=None) -> DRA:
         cond = c1 if c2 == ("f",) else (c2 if c1 == ("f",) else ("|", c1, c2))
     else:
         cond = ("f",) if ("f",) in (c1, c2) else ("&", c1, c2)
-    return marked_to_dra(aps, np.vstack(rows), 0, marks, cond, max_states=max_states,
-                         deadline=deadline)
+    return marked_to_dra(aps, np.array(rows, dtype=np.int64).reshape(len(order), L), 0, marks,
+                         cond, max_states=max_states, deadline=deadline)
 
 
 def dra_union(d1: DRA, d2: DRA, *, max_states: int | None = None,

@@ -21,14 +21,81 @@ outputs.
 
 from __future__ import annotations
 
+import threading
+from collections import OrderedDict
 from typing import Iterable, Sequence
 
 import numpy as np
+# numpy >= 2.3 imports numpy.ma on the first call of np.unique (used all the time
+# here); import it with the module rather than in the middle of the first translation
+import numpy.ma  # noqa: F401
 
 from .alphabet import letter_of
 from .graph import nontrivial_sccs, scc_labels
 
 __all__ = ["DRA"]
+
+#: transition tables with at most this many entries are reduced with Python
+#: containers (numpy's per-call cost dominates on the small automata of LTL tasks)
+_SMALL_TABLE = 1 << 16
+
+#: results of the reductions on small automata, by content (see _memo):
+#: key -> (result fields, bytes held); least recently used entries are dropped
+#: beyond _MEMO_BYTES
+_MEMO: "OrderedDict[tuple, tuple]" = OrderedDict()
+_MEMO_BYTES = 8 << 20
+_MEMO_MAX_ENTRIES = 1 << 12   # only automata with at most this many delta entries
+_memo_held = [0]
+_memo_lock = threading.Lock()
+
+
+def _clear_memo() -> None:
+    """Empty the memo of :func:`_memo` (for tests and measurements)."""
+    with _memo_lock:
+        _MEMO.clear()
+        _memo_held[0] = 0
+
+
+def _memo(method):
+    """Memoise a reduction ``DRA -> DRA`` that depends only on the automaton's
+    content (APs, table, initial state, marks), not on its identity or name.
+
+    The translation reduces the same small automata many times (an automaton
+    that is already minimal is minimised again after a product, a complement
+    or a change of AP order, and :meth:`DRA.minimize` normalises its own
+    output once more); the cache returns a new :class:`DRA` sharing the
+    (read-only) arrays of the first result, named like the argument.
+    """
+    tag = method.__name__
+
+    def wrapper(self: "DRA") -> "DRA":
+        d = self.delta
+        if d.size > _MEMO_MAX_ENTRIES:
+            return method(self)
+        key = (tag, self.aps, self.init, d.shape, d.tobytes(), self.fin.shape,
+               self.fin.tobytes(), self.inf.tobytes())
+        with _memo_lock:
+            entry = _MEMO.get(key)
+            if entry is not None:
+                _MEMO.move_to_end(key)
+        if entry is None:
+            r = method(self)
+            size = (len(key[4]) + len(key[6]) + len(key[7]) + r.delta.nbytes + r.fin.nbytes
+                    + r.inf.nbytes + 256)
+            entry = ((r.aps, r.delta, r.init, r.fin, r.inf), size)
+            with _memo_lock:
+                if key not in _MEMO:
+                    _MEMO[key] = entry
+                    _memo_held[0] += size
+                    while _memo_held[0] > _MEMO_BYTES and len(_MEMO) > 1:
+                        _memo_held[0] -= _MEMO.popitem(last=False)[1][1]
+        return DRA._shared(*entry[0], self.name)
+
+    wrapper.__name__ = method.__name__
+    wrapper.__qualname__ = method.__qualname__
+    wrapper.__doc__ = method.__doc__
+    wrapper.__wrapped__ = method
+    return wrapper
 
 
 class DRA:
@@ -63,6 +130,13 @@ class DRA:
         self.name = name
         for arr in (self.delta, self.fin, self.inf):
             arr.flags.writeable = False
+
+    @classmethod
+    def _shared(cls, aps, delta, init, fin, inf, name) -> "DRA":
+        """A DRA on already validated, read-only arrays (shared, not copied)."""
+        obj = cls.__new__(cls)
+        obj.aps, obj.delta, obj.init, obj.fin, obj.inf, obj.name = aps, delta, init, fin, inf, name
+        return obj
 
     # ------------------------------------------------------------------ basics
     @property
@@ -180,7 +254,7 @@ class DRA:
         """Drop unreachable states; renumber in BFS order (letters increasing)."""
         n = self.num_states
         order = [self.init]
-        index = np.full(n, -1, dtype=np.int64)
+        index = [-1] * n
         index[self.init] = 0
         i = 0
         dl = self.delta.tolist()
@@ -190,8 +264,11 @@ class DRA:
                     index[t] = len(order)
                     order.append(t)
             i += 1
+        if len(order) == n and all(q == i for i, q in enumerate(order)):
+            # already trimmed: the same content (arrays are read-only, so shared)
+            return DRA._shared(self.aps, self.delta, 0, self.fin, self.inf, self.name)
         order_a = np.array(order, dtype=np.int64)
-        d = index[self.delta[order_a]]
+        d = np.array(index, dtype=np.int64)[self.delta[order_a]]
         return DRA(self.aps, d, 0, self.fin[:, order_a], self.inf[:, order_a], name=self.name)
 
     # ------------------------------------------------------------ reduction
@@ -204,9 +281,12 @@ class DRA:
 
     def good_states(self) -> np.ndarray:
         """``good[i, q]``: q lies in a Fin_i-free cycle that visits Inf_i."""
-        n = self.num_states
         src, dst = self._edges()
-        lab = scc_labels(n, src, dst)
+        return self._good(src, dst, scc_labels(self.num_states, src, dst))
+
+    def _good(self, src, dst, lab) -> np.ndarray:
+        """:meth:`good_states` from the edges and their SCC labels."""
+        n = self.num_states
         same = lab[src] == lab[dst]
         good = np.zeros((self.num_pairs, n), dtype=bool)
         for i in range(self.num_pairs):
@@ -219,12 +299,13 @@ class DRA:
             good[i] = cyc & hit[lab2]
         return good
 
+    @_memo
     def _normalise(self) -> "DRA":
         """Normalise marks, merge empty-language states, reduce the pairs."""
         n = self.num_states
         src, dst = self._edges()
         lab = scc_labels(n, src, dst)
-        good = self.good_states()
+        good = self._good(src, dst, lab)
         anygood = good.any(axis=0)
         # states that can reach a good state (backward reachability)
         live = anygood.copy()
@@ -294,6 +375,8 @@ class DRA:
 
     def _bisim_quotient(self) -> "DRA":
         n = self.num_states
+        if n * (self.num_letters + 1) <= _SMALL_TABLE:
+            return self._bisim_quotient_small()
         sig = np.vstack([self.fin, self.inf]).T
         if sig.shape[1]:
             _, block = np.unique(sig, axis=0, return_inverse=True)
@@ -315,6 +398,39 @@ class DRA:
         _, rep = np.unique(block, return_index=True)  # smallest member of each block
         d = block[self.delta[rep]]
         return DRA(self.aps, d, int(block[self.init]), self.fin[:, rep], self.inf[:, rep],
+                   name=self.name).trim()
+
+    def _bisim_quotient_small(self) -> "DRA":
+        """:meth:`_bisim_quotient` with Python dictionaries (faster on small tables).
+
+        The coarsest stable partition is the same; block numbers may differ,
+        which :meth:`trim` (renumbering in breadth-first order) makes invisible.
+        """
+        n = self.num_states
+        rows = self.delta.tolist()
+        ids: dict = {}
+        block = [ids.setdefault(sig, len(ids))
+                 for sig in zip(*self.fin.tolist(), *self.inf.tolist())] if self.num_pairs \
+            else [0] * n
+        nb = len(ids) if self.num_pairs else 1
+        while True:
+            ids = {}
+            get = block.__getitem__
+            block = [ids.setdefault((block[q], *map(get, rows[q])), len(ids)) for q in range(n)]
+            if len(ids) == nb:
+                break
+            nb = len(ids)
+        if nb == n:
+            return self
+        rep = []  # smallest member of each block (blocks are numbered by first member)
+        seen = [False] * nb
+        for q, b in enumerate(block):
+            if not seen[b]:
+                seen[b] = True
+                rep.append(q)
+        block_a = np.array(block, dtype=np.int64)
+        d = block_a[self.delta[rep]]
+        return DRA(self.aps, d, block[self.init], self.fin[:, rep], self.inf[:, rep],
                    name=self.name).trim()
 
     def _merge_transient(self) -> "DRA":
@@ -346,6 +462,7 @@ class DRA:
         d = remap[self.delta]
         return DRA(self.aps, d, int(remap[self.init]), self.fin, self.inf, name=self.name).trim()
 
+    @_memo
     def minimize(self) -> "DRA":
         """A language-equivalent, usually smaller automaton (see module doc)."""
         a = self.trim()

@@ -1,18 +1,85 @@
-"""Small graph helpers (strongly connected components, reachability)."""
+"""Small graph helpers (strongly connected components, reachability).
+
+Most graphs here are tiny (automata of LTL tasks); they are handled in plain
+Python, and scipy is imported only when a large graph comes along.
+"""
 
 from __future__ import annotations
 
 import numpy as np
-from scipy.sparse import csr_matrix
-from scipy.sparse.csgraph import connected_components
 
 __all__ = ["scc_labels", "reachable", "nontrivial_sccs"]
 
+#: graphs with ``nodes + edges`` at most this are decomposed in pure Python
+#: (most automata here are tiny, and scipy's fixed cost per call dominates there)
+_SMALL_GRAPH = 1000
+
+
+def _scc_labels_small(n: int, src: list, dst: list) -> list:
+    """Tarjan's algorithm (iterative); labels in the order the SCCs are completed."""
+    adj: list[list[int]] = [[] for _ in range(n)]
+    for s, d in zip(src, dst):
+        adj[s].append(d)
+    index = [-1] * n
+    low = [0] * n
+    on_stack = [False] * n
+    lab = [-1] * n
+    stack: list[int] = []
+    counter = 0
+    nlab = 0
+    for root in range(n):
+        if index[root] >= 0:
+            continue
+        index[root] = low[root] = counter
+        counter += 1
+        stack.append(root)
+        on_stack[root] = True
+        work = [(root, iter(adj[root]))]
+        while work:
+            v, it = work[-1]
+            for w in it:
+                if index[w] < 0:
+                    index[w] = low[w] = counter
+                    counter += 1
+                    stack.append(w)
+                    on_stack[w] = True
+                    work.append((w, iter(adj[w])))
+                    break
+                if on_stack[w] and index[w] < low[v]:
+                    low[v] = index[w]
+            else:
+                work.pop()
+                lv = low[v]
+                if work:
+                    u = work[-1][0]
+                    if lv < low[u]:
+                        low[u] = lv
+                if lv == index[v]:
+                    while True:
+                        w = stack.pop()
+                        on_stack[w] = False
+                        lab[w] = nlab
+                        if w == v:
+                            break
+                    nlab += 1
+    return lab
+
 
 def scc_labels(n: int, src, dst) -> np.ndarray:
-    """SCC label of each of ``n`` nodes for the edges ``src[i] -> dst[i]``."""
+    """SCC label of each of ``n`` nodes for the edges ``src[i] -> dst[i]``.
+
+    Only the partition is specified (nodes with equal labels form an SCC;
+    labels are ``0 .. k-1``), not which SCC gets which label.
+    """
     if n == 0:
         return np.zeros(0, dtype=np.int64)
+    if n + len(src) <= _SMALL_GRAPH:
+        s = src.tolist() if isinstance(src, np.ndarray) else list(src)
+        d = dst.tolist() if isinstance(dst, np.ndarray) else list(dst)
+        return np.array(_scc_labels_small(n, s, d), dtype=np.int64)
+    # scipy only for large graphs: importing it costs more than most translations
+    from scipy.sparse import csr_matrix
+    from scipy.sparse.csgraph import connected_components
     src = np.asarray(src, dtype=np.int64)
     dst = np.asarray(dst, dtype=np.int64)
     m = csr_matrix((np.ones(len(src), dtype=np.int8), (src, dst)), shape=(n, n))

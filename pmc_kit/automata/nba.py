@@ -269,7 +269,6 @@ class NBA:
     def direct_simulation(self) -> np.ndarray:
         """``sim[q, r]`` iff ``r`` directly simulates ``q``."""
         n = self.num_states
-        sim = np.ones((n, n), dtype=bool)
         edges = self.edges
         # quick necessary condition: r must read every letter q reads
         reads = []
@@ -278,24 +277,25 @@ class NBA:
             for g, _, _ in es:
                 u |= g
             reads.append(u)
-        for q in range(n):
-            for r in range(n):
-                if reads[q] & ~reads[r]:
-                    sim[q, r] = False
+        # rows as Python lists: the fixpoint reads single entries, which is
+        # much cheaper on lists than on a numpy matrix
+        sim = [[not (rq & ~rr) for rr in reads] for rq in reads]
         changed = True
         while changed:
             changed = False
             for q in range(n):
                 eq = edges[q]
+                sq = sim[q]
                 for r in range(n):
-                    if q == r or not sim[q, r]:
+                    if q == r or not sq[r]:
                         continue
                     er = edges[r]
                     ok = True
                     for g, d, a in eq:
                         cover = 0
+                        sd = sim[d]
                         for h, d2, b in er:
-                            if (a & ~b) == 0 and sim[d, d2]:
+                            if (a & ~b) == 0 and sd[d2]:
                                 cover |= h
                                 if g & ~cover == 0:
                                     break
@@ -303,9 +303,9 @@ class NBA:
                             ok = False
                             break
                     if not ok:
-                        sim[q, r] = False
+                        sq[r] = False
                         changed = True
-        return sim
+        return np.array(sim, dtype=bool).reshape(n, n)
 
     def simulation_reduce(self, max_states: int = 300) -> "NBA":
         """Quotient by simulation equivalence and prune little-brother edges."""
@@ -315,16 +315,13 @@ class NBA:
         return self._simulation_reduce()
 
     def _simulation_reduce(self) -> "NBA":
-        n = self.num_states
         sim = self.direct_simulation()
-        eqv = sim & sim.T
-        rep = [0] * n
-        for q in range(n):
-            rep[q] = int(np.flatnonzero(eqv[q])[0])
+        eqv = (sim & sim.T).tolist()
+        rep = [row.index(True) for row in eqv]  # the first simulation-equivalent state
         reps = sorted(set(rep))
         newid = {r: i for i, r in enumerate(reps)}
         m = len(reps)
-        qsim = sim[np.ix_(reps, reps)]
+        qsim = sim[np.ix_(reps, reps)].tolist()  # rows as lists: read entry by entry
         edges = []
         for r in reps:
             lst: dict[tuple[int, int], int] = {}
@@ -338,7 +335,7 @@ class NBA:
                 for h, d2, b in items:
                     if (d2, b) == (d, a):
                         continue
-                    if qsim[d, d2] and (a & ~b) == 0:
+                    if qsim[d][d2] and (a & ~b) == 0:
                         cover |= h
                 g &= ~cover
                 if g:
@@ -348,7 +345,7 @@ class NBA:
         # drop initial states simulated by another initial state
         init2 = []
         for i in init:
-            if any(j != i and qsim[i, j] for j in init):
+            if any(j != i and qsim[i][j] for j in init):
                 continue
             init2.append(i)
         return NBA(self.aps, m, init2, edges, self.num_acc, name=self.name)

@@ -25,7 +25,7 @@ import time
 import numpy as np
 
 from .dra import DRA
-from .graph import nontrivial_sccs, scc_labels
+from .graph import _SMALL_GRAPH, nontrivial_sccs, scc_labels
 
 __all__ = ["inclusion_matrix", "equivalent", "merge_equivalent_states"]
 
@@ -71,10 +71,23 @@ def _product_edges(d1: DRA, d2: DRA):
 
 
 def _backward(N: int, src, dst, targets: np.ndarray) -> np.ndarray:
-    from scipy.sparse import csr_matrix
-    from scipy.sparse.csgraph import breadth_first_order
+    """Mask of the nodes from which some target is reachable (targets included)."""
     if not targets.any():
         return targets.copy()
+    if N + len(src) <= _SMALL_GRAPH:
+        preds: list[list[int]] = [[] for _ in range(N)]
+        for s, d in zip(src.tolist(), dst.tolist()):
+            preds[d].append(s)
+        seen = targets.tolist()
+        stack = np.flatnonzero(targets).tolist()
+        while stack:
+            for p in preds[stack.pop()]:
+                if not seen[p]:
+                    seen[p] = True
+                    stack.append(p)
+        return np.array(seen, dtype=bool)
+    from scipy.sparse import csr_matrix
+    from scipy.sparse.csgraph import breadth_first_order
     # reverse graph plus a virtual root pointing to the targets
     root = N
     ts = np.flatnonzero(targets)

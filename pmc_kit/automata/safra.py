@@ -120,17 +120,14 @@ def _succ_tables(aut: NBA, limits: "SafraLimits | None" = None):
 
 def _letter_classes(succ, sacc, n, L) -> np.ndarray:
     """``cls[q, l]``: id of the (succ, acc-succ) pair of state q on letter l."""
-    cls = np.zeros((max(n, 1), L), dtype=np.int64)
+    rows = []
     for q in range(n):
         ids: dict[tuple[int, int], int] = {}
-        row = cls[q]
-        for l in range(L):
-            key = (succ[q][l], sacc[q][l])
-            v = ids.get(key)
-            if v is None:
-                v = ids[key] = len(ids)
-            row[l] = v
-    return cls
+        sq, aq = succ[q], sacc[q]
+        rows.append([ids.setdefault((sq[l], aq[l]), len(ids)) for l in range(L)])
+    if not rows:
+        return np.zeros((1, L), dtype=np.int64)
+    return np.array(rows, dtype=np.int64)
 
 
 # the set bits of a state set, increasing: the same as the letters of a guard
@@ -141,10 +138,16 @@ def _letter_groups(cls: np.ndarray, states: list[int], L: int) -> list[tuple[int
     """Group the letters that behave alike on ``states``: (representative, letters)."""
     if not states:
         return [(0, np.arange(L))]
-    sub = cls[states]  # (|states|, L)
-    _, first, inv = np.unique(sub.T, axis=0, return_index=True, return_inverse=True)
-    inv = inv.reshape(-1)
-    return [(int(first[g]), np.flatnonzero(inv == g)) for g in range(len(first))]
+    # letters with equal columns of cls[states], the groups in increasing
+    # lexicographic order of their columns, each with its smallest letter
+    groups: dict[tuple, list[int]] = {}
+    for l, col in enumerate(zip(*cls[states].tolist())):
+        g = groups.get(col)
+        if g is None:
+            groups[col] = [l]
+        else:
+            g.append(l)
+    return [(g[0], np.array(g, dtype=np.intp)) for _, g in sorted(groups.items())]
 
 
 def _finish(aps, trans: list[np.ndarray], fin_rows, inf_rows, nstates) -> DRA:
@@ -431,10 +434,10 @@ def safra(aut: NBA, limits: SafraLimits | None = None, *, use_simulation: bool =
     # dropped from the younger branch (as an identical state would be)
     below = [0] * n
     if use_simulation and 1 < n <= 300:
-        sim = b.direct_simulation()
+        sim = b.direct_simulation().tolist()
         for r in range(n):
             for q in range(n):
-                if q != r and sim[q, r] and not sim[r, q]:
+                if q != r and sim[q][r] and not sim[r][q]:
                     below[r] |= 1 << q
     any_below = any(below)
 

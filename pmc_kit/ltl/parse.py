@@ -15,6 +15,7 @@ from lark.exceptions import UnexpectedCharacters, UnexpectedInput, UnexpectedTok
 from .._resources import grammar_text
 from ..errors import LtlSyntaxError
 from . import formula as fm
+from ._lark_cache import lark_cache, paused_gc
 
 __all__ = ["parse_ltl"]
 
@@ -103,8 +104,13 @@ class _EmptyName(Exception):
 
 @lru_cache(maxsize=1)
 def _parser() -> Lark:
-    return Lark(grammar_text("ltl.lark"), parser="lalr", lexer="basic",
-                transformer=_ToFormula(), maybe_placeholders=False)
+    # the analysed parser is cached between processes (see _lark_cache), the
+    # garbage collector paused while it is loaded; the parser is the same either way
+    grammar = grammar_text("ltl.lark")
+    options = dict(parser="lalr", lexer="basic", transformer=_ToFormula(),
+                   maybe_placeholders=False)
+    with paused_gc():
+        return Lark(grammar, cache=lark_cache("ltl", grammar, **options), **options)
 
 
 def parse_ltl(text: str, *, source: str | None = None) -> fm.Formula:

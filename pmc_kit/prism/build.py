@@ -30,6 +30,9 @@ from dataclasses import dataclass, field
 from typing import Mapping
 
 import numpy as np
+# numpy >= 2.3 imports numpy.ma on the first call of np.unique (used all the time
+# here); import it with the module rather than in the middle of the first build
+import numpy.ma  # noqa: F401
 
 from ..errors import LimitExceeded, ModelError, PrismSyntaxError, UnsupportedError
 from ..explicit.mdp import SparseMDP
@@ -250,6 +253,30 @@ def _ranges(starts: np.ndarray, ends: np.ndarray) -> np.ndarray:
         return np.zeros(0, dtype=np.int64)
     offs = np.cumsum(lens) - lens
     return np.repeat(starts - offs, lens) + np.arange(total, dtype=np.int64)
+
+
+def _lexsort(keys) -> np.ndarray:
+    """``np.lexsort(keys)`` (the last key primary, stable), computed as one stable
+    argsort of a combined integer key when all keys are integers and the key
+    fits in 62 bits: the same permutation, several times faster."""
+    n = len(keys[0])
+    if n < 2:
+        return np.lexsort(keys)
+    combined = None
+    total = 1
+    for k in reversed(keys):  # the primary key first
+        if not np.issubdtype(k.dtype, np.integer):
+            return np.lexsort(keys)
+        lo, hi = int(k.min()), int(k.max())
+        span = hi - lo + 1
+        total *= span
+        if total >= 1 << 62:
+            return np.lexsort(keys)
+        kk = k.astype(np.int64)
+        if lo:
+            kk = kk - lo
+        combined = kk if combined is None else combined * span + kk
+    return np.argsort(combined, kind="stable")
 
 
 def _ranks(x: np.ndarray) -> np.ndarray:
@@ -627,7 +654,7 @@ class _Builder:
             ent_code = np.concatenate([ent_code, codes[dead]])
             ent_prob = np.concatenate([ent_prob, np.ones(dead.size)])
         # choice order: by state, group, command combination
-        order = np.lexsort((ch_key, ch_gen, ch_pos))
+        order = _lexsort((ch_key, ch_gen, ch_pos))
         rank = np.empty_like(order)
         rank[order] = np.arange(len(order))
         ch_pos, ch_act = ch_pos[order], ch_act[order]
@@ -644,7 +671,7 @@ class _Builder:
         else:
             cps = np.bincount(ch_pos, minlength=k)
         # sort entries by (choice, successor code) and merge duplicates
-        o = np.lexsort((ent_code, ent_choice))
+        o = _lexsort((ent_code, ent_choice))
         ec, et, ep = ent_choice[o], ent_code[o], ent_prob[o]
         if len(ec):
             start = np.ones(len(ec), dtype=bool)
@@ -688,7 +715,7 @@ class _Builder:
             rs_counts.append(per_choice)
             tgt = idx[inv.reshape(-1)]
             ech = np.repeat(np.arange(len(per_choice)), per_choice)
-            o = np.lexsort((tgt, ech))  # successors of a choice by index, as in Storm
+            o = _lexsort((tgt, ech))  # successors of a choice by index, as in Storm
             cols.append(tgt[o].astype(np.int32))
             probs.append(ep[o])
             acts.append(ch_act)
@@ -768,10 +795,13 @@ class _Builder:
         frontier = init_codes
         found = len(init_codes)
         py = None  # Python lists of the graph, for narrow layers of small graphs
+        narrow = 0  # states expanded in narrow layers so far
         while frontier.size:
             if frontier.size <= 16:  # narrow layer: plain Python is cheaper than numpy calls
                 nxt = []
-                if py is None and len(col_s) <= 1 << 20:
+                narrow += frontier.size
+                # the lists cost a pass over the whole graph: only for many narrow layers
+                if py is None and narrow > 256 and len(col_s) <= 1 << 20:
                     py = (indptr.tolist(), col_s.tolist())
                 if py is not None:
                     ip, cl = py
@@ -827,7 +857,7 @@ class _Builder:
             lo = int(rs[a])
             tgt = index_of[col_s[e]]
             ech = np.repeat(np.arange(len(part)), rs_s[part + 1] - rs_s[part])
-            o = np.lexsort((tgt, ech))  # successors of a choice by index, as in Storm
+            o = _lexsort((tgt, ech))  # successors of a choice by index, as in Storm
             col[lo:lo + len(e)] = tgt[o]
             prob[lo:lo + len(e)] = prob_s[e][o]
         del col_s, prob_s

@@ -11,6 +11,7 @@ from lark import Lark, Token, Transformer, v_args
 from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, UnexpectedToken, VisitError
 
 from ..errors import PmcKitError, PrismSyntaxError, SourceError, UnsupportedError
+from ..ltl._lark_cache import lark_cache, paused_gc
 from . import ast as A
 
 __all__ = ["parse_prism", "parse_expression", "parse_properties", "parse_property",
@@ -288,16 +289,24 @@ def _model_grammar() -> str:
     return g if i < 0 else g[:i]
 
 
+def _lark(tag: str, grammar: str, **options) -> Lark:
+    """An LALR parser, loaded from the per-user parser cache when possible
+    (:mod:`pmc_kit.ltl._lark_cache`; the parser is the same either way), with
+    the garbage collector paused meanwhile."""
+    with paused_gc():
+        return Lark(grammar, cache=lark_cache(tag, grammar, **options), **options)
+
+
 @functools.lru_cache(maxsize=1)
 def _parser() -> Lark:
-    return Lark(_model_grammar(), parser="lalr", lexer="basic", postlex=_UpdateTrue(),
-                maybe_placeholders=False, cache=False)
+    return _lark("prism-model", _model_grammar(), parser="lalr", lexer="basic",
+                 postlex=_UpdateTrue(), maybe_placeholders=False)
 
 
 @functools.lru_cache(maxsize=1)
 def _expr_parser() -> Lark:
-    return Lark(_model_grammar(), parser="lalr", lexer="basic", start="expr",
-                maybe_placeholders=False, cache=False)
+    return _lark("prism-expr", _model_grammar(), parser="lalr", lexer="basic", start="expr",
+                 maybe_placeholders=False)
 
 
 class _PropKeywords:
@@ -377,8 +386,8 @@ class _PropKeywords:
 def _props_parser() -> Lark:
     # no postlex here: parse_properties_raw lexes, runs _PropKeywords with the names
     # of the model, and feeds the tokens to the parser itself (so it stays reentrant)
-    return Lark(_grammar(), parser="lalr", lexer="basic", start="properties",
-                maybe_placeholders=False, propagate_positions=True, cache=False)
+    return _lark("prism-props", _grammar(), parser="lalr", lexer="basic", start="properties",
+                 maybe_placeholders=False, propagate_positions=True)
 
 
 def _syntax_error(e: UnexpectedInput, text: str, source, parser) -> PrismSyntaxError:

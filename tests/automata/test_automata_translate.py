@@ -1,15 +1,19 @@
+import os
 import random
 import time
 
 import pytest
 
-from conftest import FULL
 from pmc_kit.automata import (dra_complement, dra_intersection, dra_union, parse_hoa, to_hoa,
                               translate, translate_nba)
 from pmc_kit.automata.shortcuts import fg_disjunction, gf_conjunction, match
 from pmc_kit.errors import LimitExceeded
 from pmc_kit.ltl import holds, parse_ltl
 from automata_randgen import random_formula, random_lasso
+
+# as in tests/automata/conftest.py (not imported from there: with several test
+# folders on the command line, "conftest" may name another folder's conftest)
+FULL = os.environ.get("PMC_KIT_FULL", "") not in ("", "0")
 
 APS = ("a", "b", "c", "d")
 N_FORMULAS = 5000 if FULL else 400
