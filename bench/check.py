@@ -16,7 +16,14 @@ Storm is run in up to three configurations (``--storm``), each in its own proces
 * ``unsound``: ``force_soundness`` off (plain value iteration, relative 1e-6), the
   classic Storm default.
 
-Our column uses ``check(..., method=--method)`` with our default absolute precision 1e-10.
+Our column uses ``check(..., method=--method)`` with our default absolute precision 1e-10,
+after ``keep_freed_memory()`` as ``pmckit`` does at start-up (``--malloc default`` leaves
+glibc's malloc alone).  Besides the grids, ``--prism`` (default) checks LTL tasks on PRISM
+models of 10^5 to 10^6 states generated from the case studies (``bench/build.py``).
+
+Memory is backed lazily by the host on this kind of virtual machine, so the first touch of
+fresh pages costs a lot and varies from run to run (the same run's system time varies
+0.2 s to 1.9 s); ``--repeat R`` runs each side R times and reports the medians.
 """
 
 from __future__ import annotations
@@ -25,6 +32,7 @@ import argparse
 import json
 import os
 import platform
+import re
 import subprocess
 import sys
 import tempfile
@@ -40,6 +48,9 @@ TASKS = {
 
 OURS = r"""
 import json, resource, sys, time
+if sys.argv[4] == "tuned":
+    from pmc_kit._memory import keep_freed_memory
+    keep_freed_memory()
 t0 = time.perf_counter()
 from pmc_kit.prism import load_prism
 from pmc_kit.checker.ltl import check
@@ -57,9 +68,9 @@ print(json.dumps({"value": r.value, "bound": r.bound, "states": m.num_states,
 """
 
 
-def ours(path: str, formula: str, timeout: float, method: str) -> dict:
+def ours(path: str, formula: str, timeout: float, method: str, malloc: str = "tuned") -> dict:
     try:
-        r = subprocess.run([sys.executable, "-c", OURS, path, formula, method],
+        r = subprocess.run([sys.executable, "-c", OURS, path, formula, method, malloc],
                            capture_output=True, text=True, timeout=timeout)
     except subprocess.TimeoutExpired:
         return {"error": f"timeout after {timeout:g} s"}
@@ -99,7 +110,8 @@ print(json.dumps({"value": float(r.get_value(model.initial_states[0])), "build":
 def storm(path: str, formula: str, timeout: float, mode: str) -> dict:
     """Storm's build + check (without starting Python and importing stormpy)."""
     from pmc_kit.ltl import parse_ltl, to_prism
-    prop = f"Pmax=? [ {to_prism(parse_ltl(formula))} ]"
+    dtmc = re.search(r"^\s*(dtmc|probabilistic)\b", Path(path).read_text(), re.M) is not None
+    prop = f"{'P' if dtmc else 'Pmax'}=? [ {to_prism(parse_ltl(formula))} ]"
     try:
         r = subprocess.run([sys.executable, "-c", STORM, path, prop, mode],
                            capture_output=True, text=True, timeout=timeout)
@@ -110,6 +122,38 @@ def storm(path: str, formula: str, timeout: float, mode: str) -> dict:
     return json.loads(r.stdout.strip().splitlines()[-1])
 
 
+def _fix_consts(text: str, consts: str) -> str:
+    """Give the undefined constants of ``text`` the values of ``consts`` (``"K=4,N=2"``)."""
+    for item in filter(None, consts.split(",")):
+        name, value = item.split("=")
+        text = re.sub(rf"const int {name}\s*;", f"const int {name} = {value};", text)
+    return text
+
+
+def prism_cases() -> list[tuple[str, str, str]]:
+    """(name, PRISM text, LTL task) for models of 10^5 to 10^6 states (bench/build.py's)."""
+    import build as B
+    walk2d = B.walk_text().replace('label "goal"', 'label "xwin" = x=N;\nlabel "goal"')
+    return [
+        ("grid316", _fix_consts(B.grid_text(), "W=316,H=316"), "!C U (A & (!C U T))"),
+        ("consensus5_K4", _fix_consts(B.consensus_text(5), "K=4"), "F finished"),
+        ("phil6", B.phil_text(6), "G F eat"),
+        ("walk2d_1000", _fix_consts(walk2d, "N=1000"), "F xwin"),
+        ("walk1d_200k", _fix_consts(B.walk1_text(), "N=200000"), "F goal"),
+    ]
+
+
+def _median_run(fn, repeat: int) -> dict:
+    runs = [fn() for _ in range(repeat)]
+    good = [r for r in runs if "error" not in r]
+    if not good:
+        return runs[0]
+    good.sort(key=lambda r: r["total"])
+    out = dict(good[len(good) // 2])
+    out["runs"] = [round(r["total"], 3) for r in good]
+    return out
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--sizes", default="50,100,200,400")
@@ -118,25 +162,44 @@ def main() -> None:
     ap.add_argument("--storm", default="default,sound", help="Storm modes: default,sound,unsound")
     ap.add_argument("--models", nargs="*", default=[], help="extra PRISM files (formula from --formula)")
     ap.add_argument("--formula", default="F \"goal\"")
+    ap.add_argument("--prism", action=argparse.BooleanOptionalAction, default=True,
+                    help="also check the generated PRISM models of 1e5-1e6 states")
+    ap.add_argument("--only", help="run only the PRISM model with this name (skips the grids)")
+    ap.add_argument("--repeat", type=int, default=1, help="runs per side (medians reported)")
+    ap.add_argument("--malloc", choices=["tuned", "default"], default="tuned")
     args = ap.parse_args()
     modes = [x for x in args.storm.split(",") if x]
     print(f"# machine: {platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}"
-          f"; ours: method={args.method}, absolute precision 1e-10")
+          f"; ours: method={args.method}, absolute precision 1e-10, malloc {args.malloc}"
+          f"; medians of {args.repeat} run(s)")
     head = "".join(f" {'storm ' + m + ' s':>18} {'ratio':>6}" for m in modes)
     print(f"# {'model':<14} {'task':<8} {'states':>9} {'prod':>9} {'ours s':>8}{head} "
           f"{'ours value':>14} {'storm value':>14} {'ours MB':>8} {'storm MB':>8}")
+
+    def one(path, formula, name, task):
+        a = _median_run(lambda: ours(path, formula, args.timeout, args.method, args.malloc),
+                        args.repeat)
+        bs = [_median_run(lambda: storm(path, formula, args.timeout, m), args.repeat)
+              for m in modes]
+        row(name, task, a, bs)
+
     with tempfile.TemporaryDirectory() as d:
-        for n in [int(x) for x in args.sizes.split(",") if x]:
+        sizes = [] if args.only else [int(x) for x in args.sizes.split(",") if x]
+        for n in sizes:
             path = os.path.join(d, f"grid{n}.prism")
             Path(path).write_text(paper_grid_prism(n), encoding="utf-8")
             for task, formula in TASKS.items():
-                a = ours(path, formula, args.timeout, args.method)
-                bs = [storm(path, formula, args.timeout, m) for m in modes]
-                row(f"grid {n}x{n}", task, a, bs)
+                one(path, formula, f"grid {n}x{n}", task)
+        if args.prism:
+            for name, text, formula in prism_cases():
+                if args.only and name != args.only:
+                    continue
+                path = os.path.join(d, f"{name}.prism")
+                Path(path).write_text(text, encoding="utf-8")
+                print(f"  # {name}: {formula}", flush=True)
+                one(path, formula, name, "ltl")
     for path in args.models:
-        a = ours(path, args.formula, args.timeout, args.method)
-        bs = [storm(path, args.formula, args.timeout, m) for m in modes]
-        row(Path(path).name, "formula", a, bs)
+        one(path, args.formula, Path(path).name, "formula")
 
 
 def row(name: str, task: str, a: dict, bs: list[dict]) -> None:
@@ -159,6 +222,9 @@ def row(name: str, task: str, a: dict, bs: list[dict]) -> None:
              if k in ("build", "translate", "product", "mec", "solve")}
     extra.update({f"storm_{i}": (round(b["build"], 3), round(b["check"], 3))
                   for i, b in enumerate(ok)})
+    if "runs" in a:
+        extra["ours_runs"] = a["runs"]
+        extra.update({f"storm_{i}_runs": b["runs"] for i, b in enumerate(ok) if "runs" in b})
     print(f"    phases: {extra}", flush=True)
 
 

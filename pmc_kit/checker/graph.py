@@ -211,23 +211,30 @@ class ModelStructure:
         ptr, _ = self.sgraph
         return np.repeat(np.arange(self.n, dtype=np.int32), np.diff(ptr))
 
-    def choices_leaving(self, states: np.ndarray, key: np.ndarray,
-                        choice_mask: np.ndarray | None = None) -> np.ndarray:
+    def choices_leaving(self, states: np.ndarray, key: np.ndarray | None,
+                        choice_mask: np.ndarray | None = None, *, entries: bool = False):
         """The choices of ``states`` (in ``choice_mask``) with a graph entry into a state
-        whose ``key`` differs from the key of the choice's state (sorted ``int64``)."""
+        whose ``key`` differs from the key of the choice's state (sorted ``int64``).
+
+        With ``entries=True`` instead returns ``(source state, successor)`` of every
+        graph entry of those choices (``key`` is not used).
+        """
         states = np.asarray(states, dtype=np.int64)
         edt = np.int32 if len(self.gcol) < 2**31 - 1 else np.int64
         lens = self.rg[states + 1] - self.rg[states]
         chs = concat_ranges(self.rg[states], self.rg[states + 1])
-        own = np.repeat(key[states], lens)
+        own = np.repeat(states.astype(np.int32), lens)
         if choice_mask is not None:
             keep = choice_mask[chs]
             chs, own = chs[keep], own[keep]
         lo, hi = self.grs[chs], self.grs[chs + 1]
+        succ = self.gcol[concat_ranges(lo, hi, edt)]
+        src = np.repeat(own, hi - lo)
+        if entries:
+            return src, succ
         ptr = np.zeros(len(chs) + 1, np.int64)
         np.cumsum(hi - lo, out=ptr[1:])
-        hit = key[self.gcol[concat_ranges(lo, hi, edt)]] != np.repeat(own, hi - lo)
-        return chs[_segment_any(hit, ptr)]
+        return chs[_segment_any(key[succ] != key[src], ptr)]
 
     @cached_property
     def sgraph_rev(self) -> tuple[np.ndarray, np.ndarray]:
@@ -371,6 +378,8 @@ def exists_reach(model, target, region=None, choice_mask=None, *,
     n = S.n
     target = _mask(target, n, False)
     reg = _mask(region, n, True) & ~target
+    if region is not None and 2 * int(np.count_nonzero(reg)) < n:
+        return _exists_reach_local(S, target, reg, choice_mask, return_choices)
     if choice_mask is None:
         # predecessors of the state graph without duplicates (fewer edges)
         rptr, rsrc = S.sgraph_rev
@@ -410,6 +419,44 @@ def exists_reach(model, target, region=None, choice_mask=None, *,
     _, first = np.unique(st, return_index=True)
     ch = np.full(n, -1, np.int32)
     ch[st[first]] = S.entry_choice[idx[first]]
+    return reached, ch
+
+
+def _exists_reach_local(S, target, reg, choice_mask, return_choices):
+    """:func:`exists_reach` for a small region: works on the entries of the region's
+    choices only (same results)."""
+    n = S.n
+    R = np.flatnonzero(reg)
+    chs = concat_ranges(S.rg[R], S.rg[R + 1])
+    if choice_mask is not None:
+        chs = chs[_mask(choice_mask, S.c, True)[chs]]
+    lo, hi = S.grs[chs], S.grs[chs + 1]
+    edt = np.int32 if len(S.gcol) < 2**31 - 1 else np.int64
+    edst = S.gcol[concat_ranges(lo, hi, edt)]
+    esrc = np.repeat(S.choice_state[chs], hi - lo)
+    tgt = np.flatnonzero(target)
+    # reverse edges (successor -> state) and a source node n with edges to the targets;
+    # the conversion keeps the entry order within a row (a stable counting sort)
+    rows = np.concatenate([edst.astype(np.int64), np.full(len(tgt), n, np.int64)])
+    cols = np.concatenate([esrc.astype(np.int64), tgt])
+    G = sp.csr_matrix((np.ones(len(rows), np.int8), (rows, cols)), shape=(n + 1, n + 1))
+    if return_choices:
+        order, pred = breadth_first_order(G, n, directed=True, return_predecessors=True)
+    else:
+        order = breadth_first_order(G, n, directed=True, return_predecessors=False)
+    reached = np.zeros(n + 1, bool)
+    reached[order] = True
+    reached = reached[:n]
+    if not return_choices:
+        return reached
+    succ = pred[:n]
+    idx = np.flatnonzero(reached[esrc] & (edst == succ[esrc]))
+    st = esrc[idx]
+    _, first = np.unique(st, return_index=True)
+    ptr = np.zeros(len(chs) + 1, np.int64)
+    np.cumsum(hi - lo, out=ptr[1:])
+    ch = np.full(n, -1, np.int32)
+    ch[st[first]] = chs[np.searchsorted(ptr, idx[first], side="right") - 1]
     return reached, ch
 
 

@@ -100,43 +100,32 @@ def mec_decomposition(model, state_mask=None, choice_mask=None, *,
     _cascade(S, alive, cnt, st_in, seed)
     rounds = 0
     lab = np.zeros(n, np.int64)
-    edt = np.int32 if len(gcol) < 2**31 - 1 else np.int64
+    nch = np.diff(S.rg)
+    ssrc = S.sgraph_src
     while True:
         rounds += 1
         if max_rounds is not None and rounds > max_rounds:
             raise RuntimeError(f"MEC decomposition did not converge within {max_rounds} rounds")
-        chs = np.flatnonzero(alive)
-        if rounds == 1:
-            # first round: the state graph without duplicate edges, restricted to the
-            # candidates, is a cheap over-approximation of the graph of the alive
-            # choices; its SCCs are coarser, so removing the choices that leave them
-            # removes no end component, and a later round uses the exact graph
-            keep = st_in[sind] & st_in[S.sgraph_src]
-            G = sp.csr_matrix((np.ones(int(keep.sum()), np.int8), sind[keep],
-                               _prefix_counts(keep)[sptr]), shape=(n, n))
-            del keep
-            _, lab = connected_components(G, directed=True, connection="strong")
-            # only states with an edge between two SCCs can have choices that leave
-            cross = lab[sind] != lab[S.sgraph_src]
-            sus = np.flatnonzero(st_in & _segment_any(cross, sptr))
-            del cross
-            dead = S.choices_leaving(sus, lab, alive)
-            if dead.size == 0:
-                continue  # the coarse SCCs may be too coarse: confirm with the exact graph
-        else:
-            lo, hi = grs[chs], grs[chs + 1]
-            ptr = np.zeros(len(chs) + 1, np.int64)
-            np.cumsum(hi - lo, out=ptr[1:])
-            ecol = gcol[concat_ranges(lo, hi, edt)]
-            esrc = np.repeat(cstate[chs], hi - lo)
-            indptr = np.zeros(n + 1, np.int64)
-            np.cumsum(np.bincount(esrc, minlength=n), out=indptr[1:])
-            G = sp.csr_matrix((np.ones(len(ecol), np.int8), ecol, indptr), shape=(n, n))
-            _, lab = connected_components(G, directed=True, connection="strong")
-            dead = chs[_segment_any(lab[ecol] != lab[esrc], ptr)]
-            del ecol, esrc
-            if dead.size == 0:
-                break
+        # the graph of the alive choices: a state whose choices are all alive has the
+        # row of the duplicate-free state graph (its successors all lie in st_in); the
+        # rows of the other ("partial") states come from their alive choices' entries
+        partial = st_in & (cnt < nch)
+        keep = st_in[ssrc] & ~partial[ssrc]
+        src, dst = ssrc[keep], sind[keep]
+        del keep
+        if partial.any():
+            chs = S.choices_leaving(np.flatnonzero(partial), None, alive, entries=True)
+            src = np.concatenate([src, chs[0]])
+            dst = np.concatenate([dst, chs[1]])
+        G = sp.csr_matrix((np.ones(len(src), np.int8), (src, dst)), shape=(n, n))
+        _, lab = connected_components(G, directed=True, connection="strong")
+        # only states with an edge between two SCCs can have choices that leave theirs
+        cross = lab[src] != lab[dst]
+        sus = np.unique(src[cross])
+        del src, dst, cross, G
+        dead = S.choices_leaving(sus, lab, alive)
+        if dead.size == 0:
+            break
         alive[dead] = False
         st, k = np.unique(cstate[dead], return_counts=True)
         cnt[st] -= k

@@ -56,8 +56,8 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
 from ..errors import LimitExceeded, ModelError
-from .graph import (_mask, all_successors_in, choices_of_states, exists_reach, prob0a, prob0e,
-                    prob1a, prob1e, structure)
+from .graph import (_mask, _prefix_counts, all_successors_in, choices_of_states, exists_reach,
+                    prob0a, prob0e, prob1a, prob1e, structure)
 from .mec import mec_decomposition
 from .topo import topological_bounds
 
@@ -272,13 +272,13 @@ def _compact_matrix(A, rows: np.ndarray, col_map: np.ndarray, num_cols: int,
     """
     sub = A[rows]
     b = sub @ const
-    cm = col_map[sub.indices]
+    idt = sub.indices.dtype
+    cm = col_map.astype(idt)[sub.indices]
     keep = cm >= 0
-    cs = np.zeros(len(keep) + 1, np.int64)
-    np.cumsum(keep, out=cs[1:])
-    indptr = cs[sub.indptr]
-    B = sp.csr_matrix((sub.data[keep], cm[keep].astype(sub.indices.dtype), indptr),
-                      shape=(len(rows), num_cols))
+    if keep.all():
+        return sp.csr_matrix((sub.data, cm, sub.indptr), shape=(len(rows), num_cols)), b
+    indptr = _prefix_counts(keep)[sub.indptr].astype(idt, copy=False)
+    B = sp.csr_matrix((sub.data[keep], cm[keep], indptr), shape=(len(rows), num_cols))
     return B, b
 
 
