@@ -797,28 +797,38 @@ class _Builder:
         py = None  # Python lists of the graph, for narrow layers of small graphs
         narrow = 0  # states expanded in narrow layers so far
         while frontier.size:
-            if frontier.size <= 16:  # narrow layer: plain Python is cheaper than numpy calls
-                nxt = []
-                narrow += frontier.size
-                # the lists cost a pass over the whole graph: only for many narrow layers
-                if py is None and narrow > 256 and len(col_s) <= 1 << 20:
-                    py = (indptr.tolist(), col_s.tolist())
-                if py is not None:
-                    ip, cl = py
-                    for st in frontier.tolist():
-                        for t in cl[ip[st]:ip[st + 1]]:
-                            if not vis[t]:
-                                vis[t] = 1
-                                nxt.append(t)
-                else:
-                    for st in frontier.tolist():
-                        for t in col_s[indptr[st]:indptr[st + 1]].tolist():
-                            if not vis[t]:
-                                vis[t] = 1
-                                nxt.append(t)
-                if not nxt:
-                    break
-                frontier = np.array(nxt, dtype=np.int64)
+            if frontier.size <= 16:  # narrow layers: plain Python is cheaper than numpy calls
+                cur = frontier.tolist()
+                run = []  # the states found in consecutive narrow layers, in order
+                while cur and len(cur) <= 16:
+                    narrow += len(cur)
+                    # the lists cost a pass over the whole graph: only for many narrow layers
+                    if py is None and narrow > 256 and len(col_s) <= 1 << 20:
+                        py = (indptr.tolist(), col_s.tolist())
+                    nxt = []
+                    if py is not None:
+                        ip, cl = py
+                        for st in cur:
+                            for t in cl[ip[st]:ip[st + 1]]:
+                                if not vis[t]:
+                                    vis[t] = 1
+                                    nxt.append(t)
+                    else:
+                        for st in cur:
+                            for t in col_s[indptr[st]:indptr[st + 1]].tolist():
+                                if not vis[t]:
+                                    vis[t] = 1
+                                    nxt.append(t)
+                    run.extend(nxt)
+                    found += len(nxt)
+                    if self.max_states is not None and found > self.max_states:
+                        raise LimitExceeded(f"the model has more than {self.max_states} states")
+                    cur = nxt
+                if run:
+                    order.append(np.array(run, dtype=np.int64))
+                # empty, or a wide layer (already in ``order``) that the numpy branch expands
+                frontier = np.array(cur, dtype=np.int64)
+                continue
             else:
                 nb = col_s[_ranges(indptr[frontier], indptr[frontier + 1])]
                 nb = nb[visited[nb] == 0]
