@@ -20,14 +20,19 @@ with ``max(up - lo) <= 2 * precision``.
 
    * by interval iteration restricted to the level (lower and upper bound in one
      sparse matrix product with two columns), or
-   * when it is large, by *solve and verify*: policy iteration with a sparse LU
-     factorisation (one factorisation per policy, reused for three right-hand
-     sides) gives near-exact values ``x_lo``, ``x_up`` (for the lower / upper
-     constants) and the expected number of steps ``w`` under the policy; the
-     candidates ``x_lo - eps * w`` and ``x_up + eps * w`` are then *verified*:
+   * when it is large, by *solve and verify*: policy iteration gives near-exact
+     values ``x_lo``, ``x_up`` (for the lower / upper constants) and the expected
+     number of steps ``w`` under the policy.  It starts from cheapest paths (Dijkstra)
+     towards the helpful exits weighted by a few-step estimate of the harmful mass,
+     which is often optimal already; a policy is evaluated by a sparse LU
+     factorisation, or, when it differs in few rows from the last factorised one, by
+     GMRES preconditioned with that factorisation (re-factorising when GMRES is slow).
+     The candidates ``x_lo - eps * w`` and ``x_up + eps * w`` are then *verified*:
      ``l <= B_sigma(l)`` proves ``l <= x_sigma <= x*`` (for ``Pmax``; every policy is
      proper because the quotient has no end component), ``B(u) <= u`` proves
-     ``u >= x*`` (the fixpoint being unique), and symmetrically for ``Pmin``.
+     ``u >= x*`` (the fixpoint being unique), and symmetrically for ``Pmin``; the
+     rounding slack is scaled by the checked ``min(w - P_sigma w)``, so an inexact
+     ``w`` is safe too.
      If a check fails the level falls back to interval iteration (started from
      whatever bound was verified).
 
@@ -45,7 +50,7 @@ from __future__ import annotations
 import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
-from scipy.sparse.csgraph import breadth_first_order, connected_components
+from scipy.sparse.csgraph import breadth_first_order, connected_components, dijkstra
 
 from ..errors import LimitExceeded
 
@@ -59,8 +64,18 @@ PI_MAX_ROUNDS = 30
 OVI_ROUNDS = 64
 #: Rounding slack of the verifications (a few ulps of 1: probabilities are rounded).
 _ULPS = 8 * np.finfo(float).eps
+#: Residual (max norm) a Krylov solve of a policy's values has to reach (LU level).
+_KRYLOV_TOL = 1e-15
 #: Kahn rounds after which the remaining components form one block.
 MAX_LEVELS = 512
+#: Bellman sweeps (at most) of the risk estimate behind the initial policy.
+RISK_SWEEPS = 24
+#: Step cost of the initial policy's shortest paths (a tie-breaker below any relevant risk).
+RISK_STEP = 1e-15
+#: Preconditioner solves a Krylov solve of a new policy may take before re-factorising.
+KRYLOV_MAX_ITER = 24
+#: A policy differing from the factorised one in more rows is factorised anew.
+KRYLOV_MAX_CHANGED = 1000
 
 
 def _concat_ranges(starts, ends):
@@ -90,17 +105,28 @@ def quotient_levels(B: sp.csr_matrix, offs: np.ndarray, max_levels: int | None =
         return np.zeros(0, np.int64), 0
     ends = np.r_[offs, B.shape[0]]
     gptr = B.indptr[ends].astype(np.int64)
-    indices = B.indices
-    nz = B.data[gptr[0]:gptr[-1]] != 0 if B.nnz else np.zeros(0, bool)
-    src = np.repeat(np.arange(k, dtype=np.int64), np.diff(gptr))
-    dst = indices.astype(np.int64)
-    src, dst = src[nz], dst[nz]
-    G = sp.csr_matrix((np.ones(len(src), np.int8), (src, dst)), shape=(k, k))
+    # (int32, no copies where possible: fresh memory is expensive on big models)
+    a, z = int(gptr[0]), int(gptr[-1])
+    dst = B.indices[a:z]
+    cnt = np.diff(gptr)
+    if B.nnz:
+        nz = B.data[a:z] != 0
+        if not nz.all():
+            cs = np.zeros(len(nz) + 1, np.int64)
+            np.cumsum(nz, out=cs[1:])
+            cnt = np.diff(cs[gptr - a])
+            dst = dst[nz]
+    # edges grouped by source: build the CSR arrays directly (parallel edges do not matter)
+    gp = np.zeros(k + 1, np.int64)
+    np.cumsum(cnt, out=gp[1:])
+    if gp[-1] < 2**31 - 1:
+        gp = gp.astype(np.int32)
+    G = sp.csr_matrix((np.ones(len(dst), np.int8), dst, gp), shape=(k, k))
     ncomp, lab = connected_components(G, directed=True, connection="strong")
-    lab = lab.astype(np.int64)
-    cu, cv = lab[src], lab[dst]
+    cu, cv = np.repeat(lab, cnt), lab[dst]
     cross = cu != cv
-    cu, cv = cu[cross], cv[cross]
+    cu, cv = cu[cross].astype(np.int64), cv[cross].astype(np.int64)
+    lab = lab.astype(np.int64)
     if ncomp == 1 or cu.size == 0:
         return np.zeros(k, np.int64), 1
     # condensation edges (unique), reverse adjacency: for each component its predecessors
@@ -148,13 +174,15 @@ class _Block:
         sub = B[rows]
         self.sub = sub
         self.b = b[rows]
-        loc = np.full(B.shape[1], -1, np.int64)
-        loc[groups] = np.arange(k)
+        # int32 throughout (k < 2**31): fresh memory is expensive on big models
+        loc = np.full(B.shape[1], -1, np.int32)
+        loc[groups] = np.arange(k, dtype=np.int32)
         cm = loc[sub.indices]
         keep = cm >= 0
-        cs = np.zeros(len(keep) + 1, np.int64)
+        idx_t = np.int32 if len(keep) < 2**31 - 1 else np.int64
+        cs = np.zeros(len(keep) + 1, idx_t)
         np.cumsum(keep, out=cs[1:])
-        self.inner = sp.csr_matrix((sub.data[keep], cm[keep].astype(np.int32), cs[sub.indptr]),
+        self.inner = sp.csr_matrix((sub.data[keep], cm[keep], cs[sub.indptr]),
                                    shape=(len(rows), k))
         self.rows = rows
 
@@ -241,6 +269,156 @@ def _attractor_policy(blk, goal_rows, goal_score):
     return pol
 
 
+def _risk_policy(blk, good, bad):
+    """A row per group following cheapest paths towards the good exits (indices into the rows).
+
+    ``good`` / ``bad`` are the masses of each row leaving the block towards helpful /
+    harmful exits.  A few Bellman sweeps give ``risk``: per row the least expected
+    harmful mass within the next steps; each row then moves to its most likely successor
+    (or to the good exits, when they are likelier) at cost ``risk + RISK_STEP``, and
+    Dijkstra (reverse graph, scipy) gives every group its cheapest path.  Groups without
+    such a path get the attractor's row.  Only a heuristic: policy iteration starts from
+    it, any policy is valid.
+    """
+    A = blk.inner
+    k = blk.k
+    offs = blk.offs
+    nrows = A.shape[0]
+    lens = np.diff(A.indptr)
+    grp = np.repeat(np.arange(k), np.diff(np.r_[offs, nrows]))
+    rr = np.repeat(np.arange(nrows), lens)
+    # most likely inner successor of each row (first on ties); the goal node k otherwise
+    nz = lens > 0
+    rowmax = np.zeros(nrows)
+    if A.nnz:
+        rowmax[nz] = np.maximum.reduceat(A.data, A.indptr[:-1][nz])
+    idx = np.flatnonzero(A.data == rowmax[rr])
+    r1, first = np.unique(rr[idx], return_index=True)
+    main = np.full(nrows, k, np.int64)
+    main[r1] = A.indices[idx[first]]
+    main[good > rowmax] = k
+    bad = np.where(bad > 1e-14, bad, 0.0)  # not the rounding of 1 - sum(row)
+    risk = bad.copy()
+    seeds = np.unique(grp[bad > 0])
+    if seeds.size and RISK_SWEEPS:
+        # the sweeps only reach the groups within RISK_SWEEPS steps of a harmful exit
+        AT = A.tocsc()
+        near = np.zeros(k, bool)
+        near[seeds] = True
+        front = seeds
+        for _ in range(RISK_SWEEPS):
+            g = grp[AT.indices[_concat_ranges(AT.indptr[front], AT.indptr[front + 1])]]
+            g = np.unique(g[~near[g]])
+            if not g.size:
+                break
+            near[g] = True
+            front = g
+        S = np.flatnonzero(near)
+        ends = np.r_[offs, nrows]
+        rows = _concat_ranges(ends[S], ends[S + 1])
+        sub, bad_s = A[rows], bad[rows]
+        offs_s = np.zeros(len(S), np.int64)
+        np.cumsum((ends[S + 1] - ends[S])[:-1], out=offs_s[1:])
+        m = np.zeros(k)
+        r = bad_s
+        for _ in range(RISK_SWEEPS):
+            m[S] = np.minimum.reduceat(r, offs_s)
+            new = bad_s + sub @ m
+            done = float(np.max(new - r)) <= 1e-17
+            r = new
+            if done:
+                break
+        risk[rows] = r
+    cost = np.minimum(risk, 1.0) + RISK_STEP
+    # reverse graph main(row) -> group(row), parallel edges: the cheapest
+    code = main * (k + 1) + grp
+    o = np.lexsort((cost, code))
+    cs = code[o]
+    sel = o[np.r_[True, cs[1:] != cs[:-1]]]
+    # sel is sorted by (main, group): the CSR arrays directly
+    rp = np.zeros(k + 2, np.int64)
+    np.cumsum(np.bincount(main[sel], minlength=k + 1), out=rp[1:])
+    R = sp.csr_matrix((cost[sel], grp[sel], rp), shape=(k + 1, k + 1))
+    D = np.r_[dijkstra(R, directed=True, indices=k)[:k], 0.0]
+    tot = cost + D[main]
+    tot[~np.isfinite(tot)] = np.inf
+    best = np.minimum.reduceat(tot, offs)
+    ok = (tot == best[grp]) & np.isfinite(tot)
+    idx = np.flatnonzero(ok)
+    g, first = np.unique(grp[idx], return_index=True)
+    if len(g) == k:
+        pol = np.empty(k, np.int64)
+        pol[g] = idx[first]
+        return pol
+    pol = _attractor_policy(blk, good > 1e-15, good)
+    pol[g] = idx[first]
+    return pol
+
+
+def _dot(V, w):
+    # row-wise dot products without (multi-threaded) BLAS: much faster on a busy machine
+    return np.einsum("ij,j->i", V, w)
+
+
+def _norm(v):
+    return float(np.sqrt(np.einsum("i,i->", v, v)))
+
+
+def _gmres(M, b, x, psolve, tol, maxit, restart=40):
+    """Restarted GMRES for ``M x = b`` from ``x``, right-preconditioned by ``psolve``.
+
+    Stops when the true residual is at most ``tol`` (max norm), after ``maxit``
+    preconditioner solves, or early when the residual falls too slowly (re-factorising
+    is then cheaper).  Returns ``(x, converged)``.
+    """
+    n = len(b)
+    used = 0
+    while True:
+        r = b - M @ x
+        if not np.all(np.isfinite(r)):
+            return x, False
+        if float(np.max(np.abs(r), initial=0.0)) <= tol:
+            return x, True
+        if used >= maxit:
+            return x, False
+        beta = _norm(r)
+        V = np.empty((restart + 1, n))
+        Z = np.empty((restart, n))
+        H = np.zeros((restart + 1, restart))
+        V[0] = r / beta
+        y = np.zeros(0)
+        j = 0
+        stalled = False
+        while j < restart and used < maxit:
+            Z[j] = psolve(V[j])
+            used += 1
+            w = M @ Z[j]
+            # classical Gram-Schmidt, twice
+            h = _dot(V[:j + 1], w)
+            w -= np.einsum("i,ij->j", h, V[:j + 1])
+            h2 = _dot(V[:j + 1], w)
+            w -= np.einsum("i,ij->j", h2, V[:j + 1])
+            hn = _norm(w)
+            H[:j + 1, j] = h + h2
+            H[j + 1, j] = hn
+            j += 1
+            e1 = np.zeros(j + 1)
+            e1[0] = beta
+            y = np.linalg.lstsq(H[:j + 1, :j], e1, rcond=None)[0]
+            est = float(np.linalg.norm(H[:j + 1, :j] @ y - e1))
+            if not hn > 1e-300 or est <= 0.25 * tol:
+                break
+            # far behind the pace reaching tol within maxit solves: give up
+            if used >= 12 and est > beta * (0.25 * tol / beta) ** (0.5 * used / maxit):
+                stalled = True
+                break
+            V[j] = w / hn
+        if j:
+            x = x + np.einsum("i,ij->j", y, Z[:j])
+        if stalled:
+            return x, False
+
+
 def _refined(lu, M, rhs, steps=2):
     x = lu.solve(rhs)
     for _ in range(steps):
@@ -259,27 +437,47 @@ def _solve_verify(blk, bl, bu, maximize, thresh):
     bm = 0.5 * (bl + bu)
     offs = blk.offs
     eye = sp.identity(k, format="csr")
-    # start: attractor towards the exits that help (value > 0 for Pmax, < 1 for Pmin)
-    if maximize:
-        score = bm
-    else:
-        score = 1.0 - np.asarray(A.sum(axis=1)).ravel() - bm
-    pol = _attractor_policy(blk, score > 1e-15, score)
-    lu = None
+    # start: cheapest paths towards the exits that help (value > 0 for Pmax, < 1 for Pmin)
+    # around the harmful ones
+    out = np.maximum(1.0 - np.asarray(A.sum(axis=1)).ravel(), 0.0)
+    good = np.clip(bm if maximize else out - bm, 0.0, out)
+    pol = _risk_policy(blk, good, out - good)
+    lu = lu_pol = x = None
+    factorisations = 0
+
+    def factorise(M):
+        nonlocal lu, lu_pol, factorisations
+        try:
+            # I - P_sigma is a nonsingular M-matrix (sigma is proper): LU without
+            # pivoting under a symmetric permutation is stable, and twice as fast;
+            # small supernode panels are another ~25% faster on grid-like models
+            lu = spla.splu(M.tocsc(), permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0,
+                           relax=1, panel_size=5, options={"SymmetricMode": True})
+        except RuntimeError:  # singular: numerically improper policy
+            return False
+        lu_pol = pol
+        factorisations += 1
+        return True
+
+    def krylov(M, rhs, x0, tol):
+        # the LU of an earlier policy preconditions the new one (few rows differ)
+        y, ok = _gmres(M, rhs, x0, lu.solve, tol, KRYLOV_MAX_ITER)
+        return y if ok else None
+
     rounds = 0
     # improvements below this are left to the optimistic verification (LU noise)
     tol = min(1e-12, thresh / 64)
     for rounds in range(1, PI_MAX_ROUNDS + 1):
-        P = A[pol]
-        try:
-            M = (eye - P).tocsc()
-            # I - P_sigma is a nonsingular M-matrix (sigma is proper): LU without
-            # pivoting under a symmetric permutation is stable, and twice as fast
-            lu = spla.splu(M, permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0,
-                           options={"SymmetricMode": True})
-        except RuntimeError:  # singular: numerically improper policy
-            return None
-        x = _refined(lu, M, bm[pol], 1)
+        M = (eye - A[pol]).tocsr()
+        rhs = bm[pol]
+        y = None
+        if lu is not None and np.count_nonzero(pol != lu_pol) <= KRYLOV_MAX_CHANGED:
+            y = krylov(M, rhs, x, _KRYLOV_TOL)
+        if y is None:
+            if not factorise(M):
+                return None
+            y = _refined(lu, M, rhs, 1)
+        x = y
         if not np.all(np.isfinite(x)):
             return None
         q = A @ x + bm
@@ -289,21 +487,52 @@ def _solve_verify(blk, bl, bu, maximize, thresh):
         if not improve.any() or float(np.max(np.abs(best - x))) <= thresh / 8:
             break
         if rounds == PI_MAX_ROUNDS:
-            break  # not converged: keep the factorised policy, the verification decides
+            break  # not converged: keep the evaluated policy, the verification decides
         newpol, _, _ = _greedy(q, offs, k, maximize)
         pol = np.where(improve, newpol, pol)
     P = A[pol]
-    xl = _refined(lu, M, bl[pol])
-    xu = _refined(lu, M, bu[pol])
-    w = _refined(lu, M, np.ones(k))
-    if not (np.all(np.isfinite(xl)) and np.all(np.isfinite(xu)) and np.all(np.isfinite(w))):
-        return None
-    w = np.maximum(w, 1.0)
+    ones = np.ones(k)
+    # x solves the system for bm; xl = x - d and xu = x + d with M d = (bu - bl) / 2 (zero
+    # on the first level, else small: few digits suffice); w needs w - P w close to 1 only
+    h = 0.5 * (bu - bl)[pol]
+    sol = None
+    if lu_pol is not pol:
+        d = np.zeros(k) if not h.any() else krylov(M, h, np.zeros(k), _KRYLOV_TOL)
+        w = None if d is None else krylov(M, ones, np.zeros(k), 1e-2)
+        if w is not None:
+            sol = x - d, x + d, w
+    for _ in range(2):
+        if sol is None:
+            if lu_pol is not pol and not factorise(M):
+                return None
+            if h.any():
+                d, w = _refined(lu, M, np.column_stack([h, ones]), 1).T
+            else:
+                d, w = 0.0, _refined(lu, M, ones, 1)
+            sol = x - d, x + d, w
+        xl, xu, w = sol
+        if not (np.all(np.isfinite(xl)) and np.all(np.isfinite(xu))
+                and np.all(np.isfinite(w))):
+            return None
+        w = np.maximum(w, 1.0)
+        # w - P w >= cw: raising a bound by t * w raises its Bellman image by >= t * cw
+        cw = min(float(np.min(w - P @ w)), 1.0)
+        if cw > 0.5:
+            break
+        if lu_pol is pol:
+            return None
+        sol = None
+    stats = getattr(blk, "stats", None)
+    if stats is not None:
+        stats["factorisations"] = stats.get("factorisations", 0) + factorisations
+        stats["rounds"] = stats.get("rounds", 0) + rounds
+    ulps_w = _ULPS / cw * (1.0 + 1e-9)
     # residuals decide the first epsilon; verified in floating point, enlarged on failure
     rl = np.abs(xl - (P @ xl + bl[pol]))
     ru = np.abs(xu - (P @ xu + bu[pol]))
-    eps = max(4.0 * float(max(rl.max(initial=0.0), ru.max(initial=0.0))), 1e-15)
+    eps = max(4.0 * float(max(rl.max(initial=0.0), ru.max(initial=0.0))) / cw, 1e-15)
     wmax = float(w.max())
+    eps0 = eps
     lo_ok = up_ok = False
     lo = up = None
 
@@ -314,8 +543,9 @@ def _solve_verify(blk, bl, bu, maximize, thresh):
         u = np.minimum(xu + eps * w, 1.0)
         if maximize:  # lower: l <= B_sigma(l);  upper: B(u) <= u
             if not lo_ok and np.all(P @ l + bl[pol] >= l - _ULPS):
-                # l <= B_sigma(l) + t with P_sigma w = w - 1 gives l - t w <= B_sigma(l - t w)
-                lo, lo_ok = np.maximum(l - _ULPS * w, 0.0), True
+                # l <= B_sigma(l) + t with P_sigma w <= w - cw gives
+                # l - (t / cw) w <= B_sigma(l - (t / cw) w)
+                lo, lo_ok = np.maximum(l - ulps_w * w, 0.0), True
             if not up_ok:
                 bad = _reduce(A @ u + bu, offs, blk.single, True) - u - _ULPS
                 if np.all(bad <= 0):
@@ -324,23 +554,28 @@ def _solve_verify(blk, bl, bu, maximize, thresh):
             if not lo_ok and np.all(_reduce(A @ l + bl, offs, blk.single, False) >= l - _ULPS):
                 lo, lo_ok = l, True
             if not up_ok and np.all(P @ u + bu[pol] <= u + _ULPS):
-                up, up_ok = np.minimum(u + _ULPS * w, 1.0), True
+                up, up_ok = np.minimum(u + ulps_w * w, 1.0), True
         if lo_ok and up_ok:
             break
         eps *= 8.0
     if not up_ok and (lo_ok or not maximize):
         # optimistic verification (Hartmanns & Kaminski): guess slightly above the
-        # candidate and apply the Bellman operator until the guess is inductive
-        u = np.minimum(xu + (eps * w + thresh / 16), 1.0)
-        for _ in range(OVI_ROUNDS):
-            if maximize:
-                nu = _reduce(A @ u + bu, offs, blk.single, True)
-            else:
-                nu = P @ u + bu[pol]
-            if np.all(nu <= u + _ULPS):
-                up, up_ok = u, True
+        # candidate and apply the Bellman operator until the guess is inductive; first
+        # with the residual-sized slack (a slack proportional to w is not inductive where
+        # the values are flat and other actions take longer), then with the enlarged one
+        for e in ((eps0, eps) if eps0 < eps else (eps,)):
+            u = np.minimum(xu + (e * w + thresh / 16), 1.0)
+            for _ in range(OVI_ROUNDS):
+                if maximize:
+                    nu = _reduce(A @ u + bu, offs, blk.single, True)
+                else:
+                    nu = P @ u + bu[pol]
+                if np.all(nu <= u + _ULPS):
+                    up, up_ok = u, True
+                    break
+                np.minimum(nu, 1.0, out=u)
+            if up_ok:
                 break
-            np.minimum(nu, 1.0, out=u)
     if lo is None:
         lo = np.zeros(k)
     if up is None:
@@ -371,10 +606,11 @@ def topological_bounds(B: sp.csr_matrix, b: np.ndarray, offs: np.ndarray, maximi
     # linearly up to 2 * precision, so each is strictly above what it inherits
     ptr = np.r_[offs, B.shape[0]]
     row_group = np.repeat(np.arange(k), np.diff(ptr))
-    src = row_group[np.repeat(np.arange(B.shape[0]), np.diff(B.indptr))]
-    same = level[src] == level[B.indices]
+    lev = level.astype(np.int32)
+    lsrc = np.repeat(lev[row_group], np.diff(B.indptr))
+    same = lsrc == lev[B.indices]
     inner = np.zeros(len(blocks), bool)
-    inner[np.unique(level[src[same]])] = True
+    inner[lsrc[same]] = True
     J = max(int(inner.sum()), 1)
     it = 0
     st = {"levels": L, "trivial": 0, "interval": 0, "verified": 0, "fallback": 0}
@@ -385,6 +621,7 @@ def topological_bounds(B: sp.csr_matrix, b: np.ndarray, offs: np.ndarray, maximi
             j += 1
         thresh = 2.0 * precision * min(j, J) / J
         bl, bu = blk.consts(LO, UP)
+        blk.sub = None  # not needed any more: keeps the memory peak of the solvers low
         if blk.inner.nnz == 0:  # trivial components: exact in one pass
             lo = _reduce(bl, blk.offs, blk.single, maximize)
             up = _reduce(bu, blk.offs, blk.single, maximize)
@@ -393,6 +630,7 @@ def topological_bounds(B: sp.csr_matrix, b: np.ndarray, offs: np.ndarray, maximi
             lo0, up0 = np.zeros(blk.k), np.ones(blk.k)
             done = False
             if solve and blk.k >= PI_MIN_GROUPS:
+                blk.stats = st
                 res = _solve_verify(blk, bl, bu, maximize, thresh)
                 if res is not None:
                     lo0, up0, lo_ok, up_ok, rounds = res
