@@ -54,6 +54,7 @@ if sys.argv[4] == "tuned":
 t0 = time.perf_counter()
 from pmc_kit.prism import load_prism
 from pmc_kit.checker.ltl import check
+import pmc_kit.automata  # loaded up front, as Storm's side imports stormpy before timing
 t_import = time.perf_counter() - t0
 path, formula, method = sys.argv[1], sys.argv[2], sys.argv[3]
 t0 = time.perf_counter()

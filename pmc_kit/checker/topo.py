@@ -42,7 +42,8 @@ with ``max(up - lo) <= 2 * precision``.
    last one meets ``2 * precision``.
 
 As everywhere in :mod:`.reach`, the bounds hold in exact arithmetic and, in
-floating point, up to a few ulps (the verifications are done in floating point).
+floating point, up to the rounding error of evaluating the Bellman operator once in floating
+point (about ``entries of the row + 2`` ulps of 1; the verifications are done in floating point).
 """
 
 from __future__ import annotations
@@ -62,8 +63,10 @@ PI_MIN_GROUPS = 3000
 PI_MAX_ROUNDS = 30
 #: Bellman rounds of the optimistic verification of an upper bound.
 OVI_ROUNDS = 64
-#: Rounding slack of the verifications (a few ulps of 1: probabilities are rounded).
-_ULPS = 8 * np.finfo(float).eps
+#: Least rounding slack of the verifications (a few ulps of 1: probabilities are rounded);
+#: rows with many entries get their dot product's forward error bound instead.
+_EPS = np.finfo(float).eps
+_ULPS = 8 * _EPS
 #: Residual (max norm) a Krylov solve of a policy's values has to reach (LU level).
 _KRYLOV_TOL = 1e-15
 #: Kahn rounds after which the remaining components form one block.
@@ -526,7 +529,12 @@ def _solve_verify(blk, bl, bu, maximize, thresh):
     if stats is not None:
         stats["factorisations"] = stats.get("factorisations", 0) + factorisations
         stats["rounds"] = stats.get("rounds", 0) + rounds
-    ulps_w = _ULPS / cw * (1.0 + 1e-9)
+    # floating-point slack of the checks: the forward error bound of evaluating one row
+    # (a dot product of its entries plus the constant) is about (entries + 2) ulps of 1
+    row_slack = (np.diff(A.indptr).astype(np.float64) + 2.0) * _EPS
+    slack_pol = np.maximum(row_slack[pol], _ULPS)
+    slack_grp = np.maximum(np.maximum.reduceat(row_slack, offs) if k else row_slack, _ULPS)
+    ulps_w = float(slack_pol.max(initial=_ULPS)) / cw * (1.0 + 1e-9)
     # residuals decide the first epsilon; verified in floating point, enlarged on failure
     rl = np.abs(xl - (P @ xl + bl[pol]))
     ru = np.abs(xu - (P @ xu + bu[pol]))
@@ -542,18 +550,18 @@ def _solve_verify(blk, bl, bu, maximize, thresh):
         l = np.maximum(xl - eps * w, 0.0)
         u = np.minimum(xu + eps * w, 1.0)
         if maximize:  # lower: l <= B_sigma(l);  upper: B(u) <= u
-            if not lo_ok and np.all(P @ l + bl[pol] >= l - _ULPS):
+            if not lo_ok and np.all(P @ l + bl[pol] >= l - slack_pol):
                 # l <= B_sigma(l) + t with P_sigma w <= w - cw gives
                 # l - (t / cw) w <= B_sigma(l - (t / cw) w)
                 lo, lo_ok = np.maximum(l - ulps_w * w, 0.0), True
             if not up_ok:
-                bad = _reduce(A @ u + bu, offs, blk.single, True) - u - _ULPS
+                bad = _reduce(A @ u + bu, offs, blk.single, True) - u - slack_grp
                 if np.all(bad <= 0):
                     up, up_ok = u, True
         else:  # lower: B(l) >= l;  upper: u >= B_sigma(u)
-            if not lo_ok and np.all(_reduce(A @ l + bl, offs, blk.single, False) >= l - _ULPS):
+            if not lo_ok and np.all(_reduce(A @ l + bl, offs, blk.single, False) >= l - slack_grp):
                 lo, lo_ok = l, True
-            if not up_ok and np.all(P @ u + bu[pol] <= u + _ULPS):
+            if not up_ok and np.all(P @ u + bu[pol] <= u + slack_pol):
                 up, up_ok = np.minimum(u + ulps_w * w, 1.0), True
         if lo_ok and up_ok:
             break
@@ -570,7 +578,7 @@ def _solve_verify(blk, bl, bu, maximize, thresh):
                     nu = _reduce(A @ u + bu, offs, blk.single, True)
                 else:
                     nu = P @ u + bu[pol]
-                if np.all(nu <= u + _ULPS):
+                if np.all(nu <= u + (slack_grp if maximize else slack_pol)):
                     up, up_ok = u, True
                     break
                 np.minimum(nu, 1.0, out=u)
