@@ -30,6 +30,8 @@ import numpy as np
 import scipy.sparse as sp
 from scipy.sparse.csgraph import breadth_first_order, connected_components
 
+from .._arrays import unique
+
 __all__ = [
     "ModelStructure",
     "structure",
@@ -320,7 +322,7 @@ def _relabel_by_min_state(labels: np.ndarray, valid: np.ndarray) -> tuple[int, n
     idx = np.flatnonzero(valid)
     if idx.size == 0:
         return 0, out
-    uniq, first, inv = np.unique(labels[idx], return_index=True, return_inverse=True)
+    uniq, first, inv = unique(labels[idx], return_index=True, return_inverse=True)
     rank = np.empty(len(uniq), np.int32)
     rank[np.argsort(first, kind="stable")] = np.arange(len(uniq), dtype=np.int32)
     out[idx] = rank[inv]
@@ -416,7 +418,7 @@ def exists_reach(model, target, region=None, choice_mask=None, *,
     idx = np.flatnonzero(cond)
     idx = idx[S.gcol[idx] == succ[S.entry_state[idx]]]
     st = S.entry_state[idx]
-    _, first = np.unique(st, return_index=True)
+    _, first = unique(st, return_index=True)
     ch = np.full(n, -1, np.int32)
     ch[st[first]] = S.entry_choice[idx[first]]
     return reached, ch
@@ -452,7 +454,7 @@ def _exists_reach_local(S, target, reg, choice_mask, return_choices):
     succ = pred[:n]
     idx = np.flatnonzero(reached[esrc] & (edst == succ[esrc]))
     st = esrc[idx]
-    _, first = np.unique(st, return_index=True)
+    _, first = unique(st, return_index=True)
     ptr = np.zeros(len(chs) + 1, np.int64)
     np.cumsum(hi - lo, out=ptr[1:])
     ch = np.full(n, -1, np.int32)
@@ -557,9 +559,9 @@ def _propagate_scalar(rev_ptr, rev_choice, cstate, live, cnt, pool, queue: list)
         lo, hi = int(rev_ptr[t]), int(rev_ptr[t + 1])
         if hi - lo > _SCALAR_DEGREE:
             ch = rev_choice[lo:hi]
-            ch = np.unique(ch[live[ch]])
+            ch = unique(ch[live[ch]])
             live[ch] = False
-            st, k = np.unique(cstate[ch], return_counts=True)
+            st, k = unique(cstate[ch], return_counts=True)
             cnt[st] -= k
             new = st[(cnt[st] == 0) & pool[st]]
             pool[new] = False

@@ -28,6 +28,7 @@ from typing import Literal, Mapping
 
 import numpy as np
 
+from .._arrays import unique
 from ..explicit.mdp import SparseMDP
 from .graph import bottom_sccs, exists_reach, structure
 from .mec import mec_decomposition
@@ -136,7 +137,7 @@ def accepting_components(product: Product) -> tuple[np.ndarray, int, np.ndarray]
             if k:
                 src = S.entry_state
                 leave = (lab[src] >= 0) & (lab[S.gcol] != lab[src])
-                closed[np.unique(lab[src[leave]])] = False
+                closed[unique(lab[src[leave]])] = False
             member = lab
         else:
             dec = mec_decomposition(S, allowed)
@@ -163,7 +164,7 @@ def accepting_components(product: Product) -> tuple[np.ndarray, int, np.ndarray]
             else:
                 cs = S.choice_state
                 cand = np.flatnonzero(choice_mask & need[cs])
-                st, first = np.unique(cs[cand], return_index=True)
+                st, first = unique(cs[cand], return_index=True)
                 ch[st] = cand[first]
         # a state in components of several pairs keeps the choice of the first pair: that
         # choice never leaves the first pair's component, so the run stays accepting

@@ -20,6 +20,7 @@ import numpy as np
 import scipy.sparse as sp
 from scipy.sparse.csgraph import connected_components
 
+from .._arrays import unique
 from .graph import (_cascade, _mask, _prefix_counts, _relabel_by_min_state, _segment_all,
                     _segment_any, concat_ranges, structure)
 
@@ -121,13 +122,13 @@ def mec_decomposition(model, state_mask=None, choice_mask=None, *,
         _, lab = connected_components(G, directed=True, connection="strong")
         # only states with an edge between two SCCs can have choices that leave theirs
         cross = lab[src] != lab[dst]
-        sus = np.unique(src[cross])
+        sus = unique(src[cross])
         del src, dst, cross, G
         dead = S.choices_leaving(sus, lab, alive)
         if dead.size == 0:
             break
         alive[dead] = False
-        st, k = np.unique(cstate[dead], return_counts=True)
+        st, k = unique(cstate[dead], return_counts=True)
         cnt[st] -= k
         _cascade(S, alive, cnt, st_in, st[cnt[st] == 0])
     k, mec_of_state = _relabel_by_min_state(lab, st_in)

@@ -40,6 +40,7 @@ import numpy as np
 import scipy.sparse as sp
 from scipy.sparse.csgraph import dijkstra
 
+from .._arrays import unique as _unique
 from ..errors import PmcKitError
 from ..explicit.ts import TransitionSystem
 from .graph import concat_ranges
@@ -131,7 +132,7 @@ def build_rpa(ts: TransitionSystem, dra, *, initial: int | None = None,
         e = concat_ranges(ep[r], ep[r + 1])
         qe = np.repeat(q, ep[r + 1] - ep[r])
         t = edst[e]
-        succ = np.unique(t * Q + delta[qe, letters[t]])
+        succ = _unique(t * Q + delta[qe, letters[t]])
         frontier = succ[index[succ] < 0]
     codes = np.concatenate(layers)
     r, q = codes // Q, codes % Q

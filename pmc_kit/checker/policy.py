@@ -26,6 +26,7 @@ from typing import Mapping, Sequence
 
 import numpy as np
 
+from .._arrays import unique
 from ..errors import ModelError
 from ..explicit.mdp import SparseMDP
 from .dtmc import induced_dtmc
@@ -88,7 +89,7 @@ def product_choices(product: Product, policy) -> np.ndarray:
             model_choice[p] = _choice_for(model, key[0], table[key], where(*key))
     elif isinstance(policy, Mapping):
         per_state = {}
-        for s in np.unique(s_all):
+        for s in unique(s_all):
             s = int(s)
             if s not in policy:
                 raise ModelError(f"the policy has no action for the reachable {where(s)}")
@@ -114,7 +115,7 @@ def product_choices(product: Product, policy) -> np.ndarray:
             model_choice[:] = arr[s_all]
         else:
             per_state = {}
-            for s in np.unique(s_all):
+            for s in unique(s_all):
                 s = int(s)
                 per_state[s] = _choice_for(model, s, arr[s].item() if hasattr(arr[s], "item")
                                            else arr[s], where(s))

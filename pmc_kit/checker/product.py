@@ -24,6 +24,7 @@ from typing import Mapping
 
 import numpy as np
 
+from .._arrays import unique
 from ..errors import ModelError
 from ..explicit.mdp import SparseMDP
 from .graph import concat_ranges, seed_state_graph, structure
@@ -152,7 +153,7 @@ def _reachable_layered(ptr0, succ0, letters, delta, n, Q, init_codes, max_states
         seen = np.zeros(total, bool)
     else:
         visited = np.zeros(0, np.int64)
-    frontier = np.unique(init_codes)
+    frontier = unique(init_codes)
     count = 0
     while frontier.size:
         if dense:
@@ -165,7 +166,7 @@ def _reachable_layered(ptr0, succ0, letters, delta, n, Q, init_codes, max_states
         q, s = frontier // n, frontier % n
         e = concat_ranges(ptr0[s], ptr0[s + 1])
         t = succ0[e].astype(np.int64)
-        succ = np.unique(delta[np.repeat(q, ptr0[s + 1] - ptr0[s]), letters[t]].astype(np.int64)
+        succ = unique(delta[np.repeat(q, ptr0[s + 1] - ptr0[s]), letters[t]].astype(np.int64)
                          * n + t)
         if dense:
             frontier = succ[~seen[succ]]
@@ -302,7 +303,7 @@ def build_product(model: SparseMDP, dra, *, labels: Mapping[str, np.ndarray] | N
         del code
     # product initial states, in the model's order of initial states
     init = lookup(init_codes)
-    _, first = np.unique(init, return_index=True)
+    _, first = unique(init, return_index=True)
     init = init[np.sort(first)]
     q32 = q_all.astype(np.int32)
     fin = np.asarray(dra.fin, dtype=bool)[:, q32] if dra.fin.size else np.zeros((0, N), bool)

@@ -55,6 +55,7 @@ import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
+from .._arrays import unique
 from ..errors import LimitExceeded, ModelError
 from .graph import (_mask, _prefix_counts, all_successors_in, choices_of_states, exists_reach,
                     prob0a, prob0e, prob1a, prob1e, structure)
@@ -147,7 +148,7 @@ def _first_per_group(flag: np.ndarray, group: np.ndarray, num_groups: int) -> np
     out = np.full(num_groups, -1, np.int64)
     idx = np.flatnonzero(flag)
     g = group[idx]
-    _, first = np.unique(g, return_index=True)
+    _, first = unique(g, return_index=True)
     out[g[first]] = idx[first]
     return out
 

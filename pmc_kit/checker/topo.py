@@ -53,6 +53,7 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 from scipy.sparse.csgraph import breadth_first_order, connected_components, dijkstra
 
+from .._arrays import unique
 from ..errors import LimitExceeded
 
 __all__ = ["topological_bounds", "quotient_levels"]
@@ -133,7 +134,7 @@ def quotient_levels(B: sp.csr_matrix, offs: np.ndarray, max_levels: int | None =
     if ncomp == 1 or cu.size == 0:
         return np.zeros(k, np.int64), 1
     # condensation edges (unique), reverse adjacency: for each component its predecessors
-    code = np.unique(cu * ncomp + cv)
+    code = unique(cu * ncomp + cv)
     cu, cv = code // ncomp, code % ncomp
     outdeg = np.bincount(cu, minlength=ncomp).astype(np.int64)
     order = np.argsort(cv, kind="stable")
@@ -152,7 +153,7 @@ def quotient_levels(B: sp.csr_matrix, offs: np.ndarray, max_levels: int | None =
         p = pred[_concat_ranges(pptr[frontier], pptr[frontier + 1])]
         if p.size == 0:
             break
-        st, cnt = np.unique(p, return_counts=True)
+        st, cnt = unique(p, return_counts=True)
         outdeg[st] -= cnt
         frontier = st[outdeg[st] == 0]
     if np.any(clevel < 0):  # cannot happen on a DAG; be safe: one joint block
@@ -233,7 +234,7 @@ def _greedy(q, offs, k, maximize):
     grp = np.repeat(np.arange(k), np.diff(np.r_[offs, len(q)]))
     flag = q == best[grp]
     idx = np.flatnonzero(flag)
-    _, first = np.unique(grp[idx], return_index=True)
+    _, first = unique(grp[idx], return_index=True)
     return idx[first], best, grp
 
 
@@ -267,7 +268,7 @@ def _attractor_policy(blk, goal_rows, goal_score):
     best = np.maximum.reduceat(np.where(reach, score, -1.0), blk.offs)
     ok = reach & (score == best[grp]) & (score > 0)
     idx = np.flatnonzero(ok)
-    g, first = np.unique(grp[idx], return_index=True)
+    g, first = unique(grp[idx], return_index=True)
     pol[g] = idx[first]
     return pol
 
@@ -296,13 +297,13 @@ def _risk_policy(blk, good, bad):
     if A.nnz:
         rowmax[nz] = np.maximum.reduceat(A.data, A.indptr[:-1][nz])
     idx = np.flatnonzero(A.data == rowmax[rr])
-    r1, first = np.unique(rr[idx], return_index=True)
+    r1, first = unique(rr[idx], return_index=True)
     main = np.full(nrows, k, np.int64)
     main[r1] = A.indices[idx[first]]
     main[good > rowmax] = k
     bad = np.where(bad > 1e-14, bad, 0.0)  # not the rounding of 1 - sum(row)
     risk = bad.copy()
-    seeds = np.unique(grp[bad > 0])
+    seeds = unique(grp[bad > 0])
     if seeds.size and RISK_SWEEPS:
         # the sweeps only reach the groups within RISK_SWEEPS steps of a harmful exit
         AT = A.tocsc()
@@ -311,7 +312,7 @@ def _risk_policy(blk, good, bad):
         front = seeds
         for _ in range(RISK_SWEEPS):
             g = grp[AT.indices[_concat_ranges(AT.indptr[front], AT.indptr[front + 1])]]
-            g = np.unique(g[~near[g]])
+            g = unique(g[~near[g]])
             if not g.size:
                 break
             near[g] = True
@@ -348,7 +349,7 @@ def _risk_policy(blk, good, bad):
     best = np.minimum.reduceat(tot, offs)
     ok = (tot == best[grp]) & np.isfinite(tot)
     idx = np.flatnonzero(ok)
-    g, first = np.unique(grp[idx], return_index=True)
+    g, first = unique(grp[idx], return_index=True)
     if len(g) == k:
         pol = np.empty(k, np.int64)
         pol[g] = idx[first]
@@ -422,6 +423,42 @@ def _gmres(M, b, x, psolve, tol, maxit, restart=40):
             return x, False
 
 
+class _PermutedLU:
+    """LU of ``M[perm][:, perm]`` used as a solver of ``M``."""
+
+    def __init__(self, M, perm):
+        self.perm = perm
+        Mp = M[perm][:, perm].tocsc()
+        # triangular in this order: no fill-in, no pivoting needed (M-matrix diagonal > 0)
+        self.lu = spla.splu(Mp, permc_spec="NATURAL", diag_pivot_thresh=0.0,
+                            options={"SymmetricMode": True})
+
+    def solve(self, rhs):
+        y = self.lu.solve(np.ascontiguousarray(rhs[self.perm]))
+        out = np.empty_like(y)
+        out[self.perm] = y
+        return out
+
+
+def _acyclic_order(blk) -> np.ndarray | None:
+    """A topological order of the block's groups if its graph is acyclic (every strongly
+    connected component a single group; self-loops allowed), else None: then every
+    ``I - P_sigma`` is triangular in that order."""
+    A = blk.inner
+    k = blk.k
+    ptr = np.r_[blk.offs, A.shape[0]]
+    grp = np.repeat(np.arange(k, dtype=np.int32), np.diff(ptr))
+    src = np.repeat(grp, np.diff(A.indptr))
+    keep = (A.data != 0) & (src != A.indices)
+    G = sp.csr_matrix((np.ones(int(keep.sum()), np.int8), (src[keep], A.indices[keep])),
+                      shape=(k, k))
+    ncomp, lab = connected_components(G, directed=True, connection="strong")
+    if ncomp != k:
+        return None
+    # scipy numbers components in reverse topological order (successors first)
+    return np.argsort(lab, kind="stable")
+
+
 def _refined(lu, M, rhs, steps=2):
     x = lu.solve(rhs)
     for _ in range(steps):
@@ -444,12 +481,22 @@ def _solve_verify(blk, bl, bu, maximize, thresh):
     # around the harmful ones
     out = np.maximum(1.0 - np.asarray(A.sum(axis=1)).ravel(), 0.0)
     good = np.clip(bm if maximize else out - bm, 0.0, out)
-    pol = _risk_policy(blk, good, out - good)
+    # one row per group (a DTMC): nothing to choose
+    pol = np.arange(k) if blk.single else _risk_policy(blk, good, out - good)
     lu = lu_pol = x = None
     factorisations = 0
+    topo = _acyclic_order(blk)
 
     def factorise(M):
         nonlocal lu, lu_pol, factorisations
+        if topo is not None:
+            try:
+                lu = _PermutedLU(M, topo)
+            except RuntimeError:
+                return False
+            lu_pol = pol
+            factorisations += 1
+            return True
         try:
             # I - P_sigma is a nonsingular M-matrix (sigma is proper): LU without
             # pivoting under a symmetric permutation is stable, and twice as fast;

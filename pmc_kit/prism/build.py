@@ -34,6 +34,7 @@ import numpy as np
 # here); import it with the module rather than in the middle of the first build
 import numpy.ma  # noqa: F401
 
+from .._arrays import unique
 from ..errors import LimitExceeded, ModelError, PrismSyntaxError, UnsupportedError
 from ..explicit.mdp import SparseMDP
 from . import ast as A
@@ -616,7 +617,7 @@ class _Builder:
     # ------------------------------------------------------------ exploration
     def run(self) -> BuildResult:
         t0 = time.perf_counter()
-        init_codes = np.unique(self.initial_codes())
+        init_codes = unique(self.initial_codes())
         res = None
         if STRATEGY in ("auto", "full") and self.space <= FULL_SPACE_MAX and \
                 (STRATEGY == "full" or self.space <= FULL_SPACE_SMALL):
@@ -707,7 +708,7 @@ class _Builder:
             cps, ch_act, per_choice, ecode, ep, dead = self._finish(S, frontier, out)
             if dead.size:
                 deadlock_idx.append(dead + n_done)
-            ucodes, first, inv = np.unique(ecode, return_index=True, return_inverse=True)
+            ucodes, first, inv = unique(ecode, return_index=True, return_inverse=True)
             idx, new = table.get_or_add(ucodes, first)
             if self.max_states is not None and table.count > self.max_states:
                 raise LimitExceeded(f"the model has more than {self.max_states} states")
@@ -834,7 +835,7 @@ class _Builder:
                 nb = nb[visited[nb] == 0]
                 if not nb.size:
                     break
-                u, first = np.unique(nb, return_index=True)
+                u, first = unique(nb, return_index=True)
                 frontier = u[np.argsort(first, kind="stable")].astype(np.int64)
                 visited[frontier] = 1
             order.append(frontier)

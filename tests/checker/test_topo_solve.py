@@ -163,3 +163,53 @@ def test_risk_policy_is_a_policy_of_the_block(maximize):
         ends = np.r_[offs, nrows]
         assert pol.shape == (k,)
         assert np.all((pol >= ends[:-1]) & (pol < ends[1:]))
+
+
+def test_acyclic_blocks_use_the_triangular_order(monkeypatch):
+    """A large acyclic block (a DTMC that is a DAG, beyond the level cap) is solved through
+    its topological order; the bounds contain the exact value of a direct solve."""
+    import numpy as np
+    import scipy.sparse as sp
+    import scipy.sparse.linalg as spla
+
+    import pmc_kit.checker.topo as TP
+    from pmc_kit.checker.reach import reach_prob
+    from pmc_kit.explicit import SparseMDP
+
+    monkeypatch.setattr(TP, "MAX_LEVELS", 20)   # the rest becomes one catch-all block
+    used = []
+    real = TP._PermutedLU
+
+    class Spy(real):
+        def __init__(self, M, perm):
+            used.append(M.shape[0])
+            super().__init__(M, perm)
+
+    monkeypatch.setattr(TP, "_PermutedLU", Spy)
+
+    # a 2-D walk: (x, y) -> (x+1, y) or (x, y+1) w.p. 1/2; goal: x = N (absorbing borders)
+    N = 80
+    idx = lambda x, y: x * (N + 1) + y  # noqa: E731
+    trans = {}
+    for x in range(N + 1):
+        for y in range(N + 1):
+            s = idx(x, y)
+            if x == N or y == N:
+                trans[s] = {s: 1.0}
+            else:
+                trans[s] = {idx(x + 1, y): 0.5, idx(x, y + 1): 0.5}
+    goal = [idx(N, y) for y in range(N)]
+    m = SparseMDP.from_dict(trans, kind="dtmc", labels={"goal": goal})
+    r = reach_prob(m, "goal", method="topological", scheduler=False)
+    # exact: a direct sparse solve on the undecided states
+    n = m.num_states
+    P = sp.csr_matrix((m.prob, m.col, m.row_start[m.row_group_start]), shape=(n, n))
+    tgt = np.zeros(n, bool)
+    tgt[goal] = True
+    und = np.array([not (x == N or y == N) for x in range(N + 1) for y in range(N + 1)])
+    A = sp.identity(int(und.sum()), format="csc") - P[und][:, und]
+    x = spla.spsolve(A.tocsc(), np.asarray(P[und][:, tgt].sum(axis=1)).ravel())
+    assert np.all(r.lower[und] <= x + 1e-12) and np.all(x - 1e-12 <= r.upper[und])
+    assert r.bound <= 1e-10
+    assert abs(r.values[idx(0, 0)] - 0.5) < 1e-10  # symmetry
+    assert used and max(used) >= TP.PI_MIN_GROUPS
