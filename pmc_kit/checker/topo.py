@@ -59,7 +59,7 @@ from ..errors import LimitExceeded
 __all__ = ["topological_bounds", "quotient_levels"]
 
 #: Levels with at least this many groups are solved by policy iteration + verification.
-PI_MIN_GROUPS = 1000
+PI_MIN_GROUPS = 1
 #: At most this many policy-iteration rounds per level before falling back.
 PI_MAX_ROUNDS = 30
 #: Bellman rounds of the optimistic verification of an upper bound.

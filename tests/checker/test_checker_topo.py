@@ -189,13 +189,19 @@ def test_grid_solve_and_verify_matches_interval():
         topo.PI_MIN_GROUPS = old
 
 
-def test_limits_and_errors():
+def test_limits_and_errors(monkeypatch):
+    import pmc_kit.checker.topo as TP
     eps = 1e-4
     m = SparseMDP.from_dict({
         0: {"a": {0: 1 - 2 * eps, 1: eps, 2: eps}},
         1: {"a": {1: 1.0}},
         2: {"a": {2: 1.0}},
     }, labels={"goal": [1]})
+    # solve-and-verify needs no iterations on this slowly converging self-loop ...
+    r = pmax(m, "goal", method="topological", max_iterations=100)
+    assert r.lower[0] <= 0.5 <= r.upper[0] and r.bound <= 1e-10
+    # ... interval iteration (solve-and-verify off) hits the iteration limit
+    monkeypatch.setattr(TP, "PI_MIN_GROUPS", 10**9)
     with pytest.raises(LimitExceeded):
         pmax(m, "goal", method="topological", max_iterations=100)
     r = pmax(m, "goal", method="topological", precision=1e-6)
