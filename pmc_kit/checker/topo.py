@@ -127,6 +127,10 @@ def quotient_levels(B: sp.csr_matrix, offs: np.ndarray, max_levels: int | None =
         gp = gp.astype(np.int32)
     G = sp.csr_matrix((np.ones(len(dst), np.int8), dst, gp), shape=(k, k))
     ncomp, lab = connected_components(G, directed=True, connection="strong")
+    if ncomp == k and B.shape[0] == k and k >= PI_MIN_GROUPS:
+        # an acyclic chain (one row per group): one block, solved by a triangular LU in
+        # topological order, instead of one pass per level
+        return np.zeros(k, np.int64), 1
     cu, cv = np.repeat(lab, cnt), lab[dst]
     cross = cu != cv
     cu, cv = cu[cross].astype(np.int64), cv[cross].astype(np.int64)
