@@ -92,8 +92,8 @@ def _concat_ranges(starts, ends):
     return np.repeat(starts - offs, lens) + np.arange(total, dtype=np.int64)
 
 
-def quotient_levels(B: sp.csr_matrix, offs: np.ndarray, max_levels: int | None = None
-                    ) -> tuple[np.ndarray, int]:
+def quotient_levels(B: sp.csr_matrix, offs: np.ndarray, max_levels: int | None = None,
+                    info: dict | None = None) -> tuple[np.ndarray, int]:
     """Topological level of every group of the quotient ``(B, offs)``.
 
     ``B`` has one row per choice (rows sorted by group, group ``g`` owning rows
@@ -129,7 +129,10 @@ def quotient_levels(B: sp.csr_matrix, offs: np.ndarray, max_levels: int | None =
     ncomp, lab = connected_components(G, directed=True, connection="strong")
     if ncomp == k and B.shape[0] == k and k >= PI_MIN_GROUPS:
         # an acyclic chain (one row per group): one block, solved by a triangular LU in
-        # topological order, instead of one pass per level
+        # topological order, instead of one pass per level; ``info["order"]`` hands the
+        # order over (scipy numbers components in reverse topological order)
+        if info is not None:
+            info["order"] = np.argsort(lab, kind="stable")
         return np.zeros(k, np.int64), 1
     cu, cv = np.repeat(lab, cnt), lab[dst]
     cross = cu != cv
@@ -432,7 +435,10 @@ class _PermutedLU:
 
     def __init__(self, M, perm):
         self.perm = perm
-        Mp = M[perm][:, perm].tocsc()
+        inv = np.empty(len(perm), np.int32)
+        inv[perm] = np.arange(len(perm), dtype=np.int32)
+        R = M[perm]                     # rows in order; relabel the columns (no sort needed)
+        Mp = sp.csr_matrix((R.data, inv[R.indices], R.indptr), shape=R.shape).tocsc()
         # triangular in this order: no fill-in, no pivoting needed (M-matrix diagonal > 0)
         self.lu = spla.splu(Mp, permc_spec="NATURAL", diag_pivot_thresh=0.0,
                             options={"SymmetricMode": True})
@@ -448,6 +454,9 @@ def _acyclic_order(blk) -> np.ndarray | None:
     """A topological order of the block's groups if its graph is acyclic (every strongly
     connected component a single group; self-loops allowed), else None: then every
     ``I - P_sigma`` is triangular in that order."""
+    known = getattr(blk, "topo_order", None)
+    if known is not None:
+        return known
     A = blk.inner
     k = blk.k
     ptr = np.r_[blk.offs, A.shape[0]]
@@ -522,7 +531,7 @@ def _solve_verify(blk, bl, bu, maximize, thresh):
     # improvements below this are left to the optimistic verification (LU noise)
     tol = min(1e-12, thresh / 64)
     for rounds in range(1, PI_MAX_ROUNDS + 1):
-        M = (eye - A[pol]).tocsr()
+        M = (eye - (A if blk.single else A[pol])).tocsr()
         rhs = bm[pol]
         y = None
         if lu is not None and np.count_nonzero(pol != lu_pol) <= KRYLOV_MAX_CHANGED:
@@ -544,7 +553,7 @@ def _solve_verify(blk, bl, bu, maximize, thresh):
             break  # not converged: keep the evaluated policy, the verification decides
         newpol, _, _ = _greedy(q, offs, k, maximize)
         pol = np.where(improve, newpol, pol)
-    P = A[pol]
+    P = A if blk.single else A[pol]
     ones = np.ones(k)
     # x solves the system for bm; xl = x - d and xu = x + d with M d = (bu - bl) / 2 (zero
     # on the first level, else small: few digits suffice); w needs w - P w close to 1 only
@@ -657,7 +666,8 @@ def topological_bounds(B: sp.csr_matrix, b: np.ndarray, offs: np.ndarray, maximi
     UP = np.zeros(k)
     if k == 0:
         return LO, UP, 0, 0.0
-    level, L = quotient_levels(B, offs)
+    info: dict = {}
+    level, L = quotient_levels(B, offs, info=info)
     order = np.argsort(level, kind="stable")
     splits = np.searchsorted(level[order], np.arange(1, L))
     blocks = np.split(order, splits)
@@ -676,6 +686,8 @@ def topological_bounds(B: sp.csr_matrix, b: np.ndarray, offs: np.ndarray, maximi
     j = 0
     for i, groups in enumerate(blocks):
         blk = _Block(B, b, offs, groups, B.shape[0])
+        if "order" in info and L == 1:
+            blk.topo_order = info["order"]  # the block is the whole quotient, in order
         if blk.inner.nnz:
             j += 1
         thresh = 2.0 * precision * min(j, J) / J
