@@ -399,13 +399,7 @@ def exists_reach(model, target, region=None, choice_mask=None, *,
     if indptr.dtype != indices.dtype:
         indices = indices.astype(indptr.dtype)
     G = sp.csr_matrix((np.ones(len(indices)), indices, indptr), shape=(n + 1, n + 1))
-    if return_choices:
-        order, pred = breadth_first_order(G, n, directed=True, return_predecessors=True)
-    else:
-        order = breadth_first_order(G, n, directed=True, return_predecessors=False)
-    reached = np.zeros(n + 1, bool)
-    reached[order] = True
-    reached = reached[:n]
+    reached, pred = _search_from_source(G, n, return_choices)
     if not return_choices:
         return reached
     # pred[p] is the state from which p was discovered, i.e. a successor of p one
@@ -422,6 +416,19 @@ def exists_reach(model, target, region=None, choice_mask=None, *,
     ch = np.full(n, -1, np.int32)
     ch[st[first]] = S.entry_choice[idx[first]]
     return reached, ch
+
+
+def _search_from_source(G, n: int, predecessors: bool):
+    """Breadth-first search of the reverse graph ``G`` from its source node ``n`` (whose
+    successors are the targets): the reached states (``bool[n]``) and, if asked, the
+    BFS predecessor of each node (a successor one layer closer to the targets)."""
+    if predecessors:
+        order, pred = breadth_first_order(G, n, directed=True, return_predecessors=True)
+    else:
+        order, pred = breadth_first_order(G, n, directed=True, return_predecessors=False), None
+    reached = np.zeros(n + 1, bool)
+    reached[order] = True
+    return reached[:n], pred
 
 
 def _exists_reach_local(S, target, reg, choice_mask, return_choices):
@@ -442,13 +449,7 @@ def _exists_reach_local(S, target, reg, choice_mask, return_choices):
     rows = np.concatenate([edst.astype(np.int64), np.full(len(tgt), n, np.int64)])
     cols = np.concatenate([esrc.astype(np.int64), tgt])
     G = sp.csr_matrix((np.ones(len(rows), np.int8), (rows, cols)), shape=(n + 1, n + 1))
-    if return_choices:
-        order, pred = breadth_first_order(G, n, directed=True, return_predecessors=True)
-    else:
-        order = breadth_first_order(G, n, directed=True, return_predecessors=False)
-    reached = np.zeros(n + 1, bool)
-    reached[order] = True
-    reached = reached[:n]
+    reached, pred = _search_from_source(G, n, return_choices)
     if not return_choices:
         return reached
     succ = pred[:n]
