@@ -8,8 +8,15 @@ the states ([BK08, Alg. 47], de Alfaro 1997).
 
 The classic iterative algorithm is vectorised per round: compute the SCCs of
 the graph of the allowed choices (scipy, C speed), remove every choice that
-may leave its SCC or the candidate states, remove states without a choice, and
-repeat until nothing changes.  Each round is ``O(n + m)`` numpy work.
+may leave its SCC or the candidate states, remove states without a choice (a
+cascade backwards over the entries), and repeat until nothing changes.
+
+The graph of a round is assembled from the model's duplicate-free state graph
+(``ModelStructure.sgraph``, far fewer edges than entries): a state whose choices
+are all alive keeps its row there, only the states with a removed choice get
+their rows from their alive choices' entries.  Likewise only states with an edge
+leaving the candidates, or between two SCCs, have their choices' entries looked
+at.  So a round costs ``O(n + edges)`` plus the entries of those few states.
 """
 
 from __future__ import annotations
@@ -21,8 +28,7 @@ import scipy.sparse as sp
 from scipy.sparse.csgraph import connected_components
 
 from .._arrays import unique
-from .graph import (_cascade, _mask, _prefix_counts, _relabel_by_min_state, _segment_all,
-                    _segment_any, concat_ranges, structure)
+from .graph import _cascade, _mask, _relabel_by_min_state, _segment_any, structure
 
 __all__ = ["MecDecomposition", "mec_decomposition"]
 
@@ -87,7 +93,6 @@ def mec_decomposition(model, state_mask=None, choice_mask=None, *,
     n, c = S.n, S.c
     st_in = _mask(state_mask, n, True).copy()
     cstate = S.choice_state
-    grs, gcol = S.grs, S.gcol
     sptr, sind = S.sgraph
     # invariant: alive choices belong to st_in states and stay inside st_in;
     # every st_in state has an alive choice (cnt > 0)

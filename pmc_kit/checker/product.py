@@ -201,7 +201,6 @@ def build_product(model: SparseMDP, dra, *, labels: Mapping[str, np.ndarray] | N
     >>> p.initial_pairs(), p.num_states
     ([(0, 0)], 2)
     """
-    import scipy.sparse as sps
     from scipy.sparse.csgraph import breadth_first_order
 
     from ..errors import LimitExceeded
