@@ -218,3 +218,24 @@ def test_product_search_paths_agree(monkeypatch):
         for x, y in [(a.orig_s, b.orig_s), (a.orig_q, b.orig_q), (a.mdp.col, b.mdp.col),
                      (a.mdp.row_start, b.mdp.row_start), (a.mdp.initial, b.mdp.initial)]:
             assert np.array_equal(x, y)
+
+
+def test_cycle_filter_keeps_every_accepting_component(monkeypatch):
+    """Restricting the end-component search to automaton states on a cycle through Inf
+    avoiding Fin gives the same accepting states and counts as searching all non-Fin states."""
+    import pmc_kit.checker.ltl as L
+    rng = random.Random(41)
+    nontrivial = 0
+    for i in range(150):
+        kind = "dtmc" if i % 4 == 0 else "mdp"
+        m = random_model(rng, kind=kind)
+        d = translate(random_formula(rng, rng.randint(1, 10), aps=APS))
+        p = build_product(m, d)
+        acc, count, _ = L.accepting_components(p)
+        with monkeypatch.context() as mp:
+            mp.setattr(L, "_cycle_candidates", lambda dra, j: ~np.asarray(dra.fin[j], bool))
+            acc0, count0, _ = L.accepting_components(p)
+        assert np.array_equal(acc, acc0) and count == count0
+        nontrivial += bool((~np.asarray(d.fin, bool)).sum() > L._cycle_candidates(d, 0).sum()) \
+            if d.fin.shape[0] else 0
+    assert nontrivial > 10  # the filter did remove automaton states in many cases
