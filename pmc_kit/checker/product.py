@@ -117,11 +117,6 @@ class Product:
 _EDGE_LIMIT = 60_000_000
 
 
-def _model_graph(model) -> tuple[np.ndarray, np.ndarray]:
-    """The model's state graph without duplicate edges (see ``ModelStructure.sgraph``)."""
-    return structure(model).sgraph
-
-
 def _pair_graph(ptr0, succ0, lsucc, delta, n, Q, init_codes):
     """CSR over all codes ``q * n + s`` plus a source node ``n * Q`` with edges to the
     initial codes; rows come out sorted, so no sort is needed."""
@@ -211,7 +206,7 @@ def build_product(model: SparseMDP, dra, *, labels: Mapping[str, np.ndarray] | N
     n = model.num_states
     init_s = np.asarray(model.initial, dtype=np.int64)
     init_codes = delta[dra.init, letters[init_s]].astype(np.int64) * n + init_s
-    ptr0, succ0 = _model_graph(model)
+    ptr0, succ0 = structure(model).sgraph   # duplicate-free model state graph
     lsucc = letters[succ0]
     # 1. the reachable codes q * n + s (sorted: product states are numbered in this order)
     G = None

@@ -55,6 +55,7 @@ from scipy.sparse.csgraph import breadth_first_order, connected_components, dijk
 
 from .._arrays import unique
 from ..errors import LimitExceeded
+from .graph import concat_ranges
 
 __all__ = ["topological_bounds", "quotient_levels"]
 
@@ -80,16 +81,6 @@ RISK_STEP = 1e-15
 KRYLOV_MAX_ITER = 24
 #: A policy differing from the factorised one in more rows is factorised anew.
 KRYLOV_MAX_CHANGED = 1000
-
-
-def _concat_ranges(starts, ends):
-    starts = np.asarray(starts, dtype=np.int64)
-    lens = np.asarray(ends, dtype=np.int64) - starts
-    total = int(lens.sum())
-    if total == 0:
-        return np.zeros(0, np.int64)
-    offs = np.cumsum(lens) - lens
-    return np.repeat(starts - offs, lens) + np.arange(total, dtype=np.int64)
 
 
 def quotient_levels(B: sp.csr_matrix, offs: np.ndarray, max_levels: int | None = None,
@@ -157,7 +148,7 @@ def quotient_levels(B: sp.csr_matrix, offs: np.ndarray, max_levels: int | None =
             break
         clevel[frontier] = lev
         lev += 1
-        p = pred[_concat_ranges(pptr[frontier], pptr[frontier + 1])]
+        p = pred[concat_ranges(pptr[frontier], pptr[frontier + 1])]
         if p.size == 0:
             break
         st, cnt = unique(p, return_counts=True)
@@ -175,7 +166,7 @@ class _Block:
     def __init__(self, B, b, offs, groups, num_rows):
         k = len(groups)
         ends = np.r_[offs, num_rows]
-        rows = _concat_ranges(ends[groups], ends[groups + 1])
+        rows = concat_ranges(ends[groups], ends[groups + 1])
         lens = ends[groups + 1] - ends[groups]
         self.k = k
         self.offs = np.zeros(k, np.int64)
@@ -318,7 +309,7 @@ def _risk_policy(blk, good, bad):
         near[seeds] = True
         front = seeds
         for _ in range(RISK_SWEEPS):
-            g = grp[AT.indices[_concat_ranges(AT.indptr[front], AT.indptr[front + 1])]]
+            g = grp[AT.indices[concat_ranges(AT.indptr[front], AT.indptr[front + 1])]]
             g = unique(g[~near[g]])
             if not g.size:
                 break
@@ -326,7 +317,7 @@ def _risk_policy(blk, good, bad):
             front = g
         S = np.flatnonzero(near)
         ends = np.r_[offs, nrows]
-        rows = _concat_ranges(ends[S], ends[S + 1])
+        rows = concat_ranges(ends[S], ends[S + 1])
         sub, bad_s = A[rows], bad[rows]
         offs_s = np.zeros(len(S), np.int64)
         np.cumsum((ends[S + 1] - ends[S])[:-1], out=offs_s[1:])
