@@ -1,4 +1,4 @@
-"""The layer rule and the one-place rule for outside libraries (see DEVELOPERS.md)."""
+"""The layer rule and the one-place rule for outside libraries (see README.md, Layout)."""
 
 import ast
 import subprocess

@@ -1,4 +1,4 @@
-"""pmc_kit.rl: learning LTL policies on MDPs with unknown dynamics (issue 7).
+"""pmc_kit.rl: learning LTL policies on MDPs with unknown dynamics.
 
 * :mod:`.env` - the product MDP x DRA as a Gymnasium env with the CheckRabin reward;
 * :mod:`.sensing` - noisy semantic observations and the majority-vote labels L_H;

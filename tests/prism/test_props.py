@@ -486,14 +486,6 @@ def test_file_labels_and_formulas():
 
 # ====================================================================== command line
 
-def _cli_has_props():
-    from pmc_kit.cli import main
-    return any(p.name == "props_file" for p in main.commands["check"].params)
-
-
-cli = pytest.mark.skipif(not _cli_has_props(), reason="pmckit check has no --props yet")
-
-
 def _run(*args):
     from click.testing import CliRunner
 
@@ -501,7 +493,6 @@ def _run(*args):
     return CliRunner().invoke(main, list(args))
 
 
-@cli
 def test_cli_property_and_props_file():
     r = _run("check", "models/grid10.prism", 'Pmax=? [ !"C" U x=8 & y=8 ]', "--json")
     assert r.exit_code == 0, r.output
@@ -519,7 +510,6 @@ def test_cli_property_and_props_file():
     assert '"T_for_all": P>=0.5 [ F<=k "T" ]' in r.output and "false" in r.output
 
 
-@cli
 def test_cli_property_errors():
     r = _run("check", "models/grid10.prism", 'R=? [ F "T" ]')
     assert r.exit_code == 2 and "reward properties" in r.output and "Traceback" not in r.output
