@@ -124,22 +124,6 @@ class SparseMDP:
     def label_names(self) -> list[str]:
         return sorted(self.labels)
 
-    # -- export ---------------------------------------------------------------
-    def to_prism(self) -> str:
-        """PRISM text of this model (see :func:`pmc_kit.explicit.export.to_prism`)."""
-        from .export import to_prism
-        return to_prism(self)
-
-    def to_tra_lab(self) -> tuple[str, str]:
-        """Storm's explicit ``.tra`` and ``.lab`` texts."""
-        from .export import to_tra_lab
-        return to_tra_lab(self)
-
-    def to_drn(self) -> str:
-        """Storm's DRN text."""
-        from .export import to_drn
-        return to_drn(self)
-
     # -- validation ----------------------------------------------------------
     def check(self) -> None:
         """Raise :class:`ModelError` unless the arrays form a well-formed model."""

@@ -20,13 +20,15 @@ Operators (``Formula.op``): ``tt ff ap ! & | xor -> <-> X F G U R W M``.
 from __future__ import annotations
 
 import itertools
+import re
 import weakref
 from typing import Iterable
 
 __all__ = [
     "Formula", "TRUE", "FALSE", "Ap", "Not", "And", "Or", "Xor", "Implies", "Equiv",
     "X", "F", "G", "U", "R", "W", "M", "Next", "Finally", "Globally", "Until",
-    "Release", "WeakUntil", "StrongRelease", "OPS", "BOOLEAN_OPS", "TEMPORAL_OPS",
+    "Release", "WeakUntil", "StrongRelease", "OPS", "BOOLEAN_OPS", "TEMPORAL_OPS", "to_spot",
+    "spot_ap",
 ]
 
 #: All operator codes, in the rank used by the structural order.
@@ -138,7 +140,6 @@ class Formula:
         return res
 
     def __str__(self) -> str:
-        from .printing import to_spot
         return to_spot(self)
 
     def __repr__(self) -> str:
@@ -373,3 +374,48 @@ def build(op: str, children: Iterable[Formula] = (), name: str | None = None) ->
         return _BUILDERS[op](*children)
     except KeyError:
         raise ValueError(f"build(): unknown operator {op!r}; expected one of {OPS}") from None
+
+
+# -- canonical text (Spot's syntax) ------------------------------------------------
+_IDENT = re.compile(r"[a-zA-EH-WYZ_][a-zA-Z0-9_]*\Z")
+#: words that the LTL grammar reserves, so an AP of that name must be quoted
+_RESERVED = frozenset({"true", "false", "xor", "U", "R", "V", "W", "M"})
+
+_SPOT_BIN = {"&": " & ", "|": " | ", "xor": " xor ", "->": " -> ", "<->": " <-> ",
+             "U": " U ", "R": " R ", "W": " W ", "M": " M "}
+_UNARY = ("!", "X", "F", "G")
+
+
+def spot_ap(name: str) -> str:
+    """An AP name as Spot writes it: bare when it is an identifier, else double-quoted."""
+    if _IDENT.match(name) and name not in _RESERVED:
+        return name
+    return '"' + name.replace("\\", "\\\\").replace('"', '\\"') + '"'
+
+
+def to_spot(f: Formula) -> str:
+    """Spot's syntax, with minimal but unambiguous parentheses."""
+    return _spot(f)
+
+
+def _spot_operand(f: Formula) -> str:
+    s = _spot(f)
+    if f.op in _SPOT_BIN:
+        return "(" + s + ")"
+    return s
+
+
+def _spot(f: Formula) -> str:
+    op = f.op
+    if op == "tt":
+        return "true"
+    if op == "ff":
+        return "false"
+    if op == "ap":
+        return spot_ap(f.name)  # type: ignore[arg-type]
+    if op in _UNARY:
+        inner = _spot_operand(f.children[0])
+        if op == "!" or inner.startswith("("):
+            return op + inner
+        return op + " " + inner
+    return _SPOT_BIN[op].join(_spot_operand(c) for c in f.children)

@@ -1,6 +1,7 @@
 """Printers: Spot syntax, PRISM/Storm property syntax, LaTeX.
 
-Spot syntax (:func:`to_spot`) is the canonical text form: ``parse_ltl(to_spot(f)) is f``
+Spot syntax (:func:`to_spot`, defined with the formulas as their ``str``) is the
+canonical text form: ``parse_ltl(to_spot(f)) is f``
 for every formula.  Parentheses follow Spot's precedence (see ``grammars/ltl.lark``):
 an operand that is itself a binary formula is always parenthesised, unary
 operators are followed by a space unless their operand is parenthesised
@@ -9,56 +10,11 @@ operators are followed by a space unless their operand is parenthesised
 
 from __future__ import annotations
 
-import re
-
-from .formula import Formula
+from .formula import Formula, to_spot
 
 __all__ = ["to_spot", "to_prism", "to_latex", "to_string", "FORMATS"]
 
 FORMATS = ("spot", "prism", "latex")
-
-_IDENT = re.compile(r"[a-zA-EH-WYZ_][a-zA-Z0-9_]*\Z")
-#: words that the LTL grammar reserves, so an AP of that name must be quoted
-_RESERVED = frozenset({"true", "false", "xor", "U", "R", "V", "W", "M"})
-
-_SPOT_BIN = {"&": " & ", "|": " | ", "xor": " xor ", "->": " -> ", "<->": " <-> ",
-             "U": " U ", "R": " R ", "W": " W ", "M": " M "}
-_UNARY = ("!", "X", "F", "G")
-
-
-def spot_ap(name: str) -> str:
-    """An AP name as Spot writes it: bare when it is an identifier, else double-quoted."""
-    if _IDENT.match(name) and name not in _RESERVED:
-        return name
-    return '"' + name.replace("\\", "\\\\").replace('"', '\\"') + '"'
-
-
-def to_spot(f: Formula) -> str:
-    """Spot's syntax, with minimal but unambiguous parentheses."""
-    return _spot(f)
-
-
-def _spot_operand(f: Formula) -> str:
-    s = _spot(f)
-    if f.op in _SPOT_BIN:
-        return "(" + s + ")"
-    return s
-
-
-def _spot(f: Formula) -> str:
-    op = f.op
-    if op == "tt":
-        return "true"
-    if op == "ff":
-        return "false"
-    if op == "ap":
-        return spot_ap(f.name)  # type: ignore[arg-type]
-    if op in _UNARY:
-        inner = _spot_operand(f.children[0])
-        if op == "!" or inner.startswith("("):
-            return op + inner
-        return op + " " + inner
-    return _SPOT_BIN[op].join(_spot_operand(c) for c in f.children)
 
 
 # -- PRISM / Storm -----------------------------------------------------------
