@@ -203,19 +203,55 @@ def translate_cmd(formula, file, nba, dot, stats, as_json, output, max_states, t
 
 
 # -- models ----------------------------------------------------------------------
+def _read_program(path: str):
+    """Parse a PRISM model file."""
+    from pathlib import Path
+
+    from .errors import ModelError
+    from .prism import parse_prism
+
+    if not path.endswith((".prism", ".pm", ".nm", ".sm")):
+        raise ModelError(f"{path}: unknown model format (expected a PRISM file: .prism, .pm, .nm)")
+    return parse_prism(Path(path).read_text(encoding="utf-8"), source=path)
+
+
 def _load_model(path: str, const: str | None, fix_deadlocks: bool = True):
     """Load a model file; returns (model, build seconds)."""
     import time as _time
 
-    from .errors import ModelError
+    from .prism import build_model
 
     t0 = _time.perf_counter()
-    if path.endswith((".prism", ".pm", ".nm", ".sm")):
-        from .prism import load_prism
-        model = load_prism(path, const, fix_deadlocks=fix_deadlocks)
-    else:
-        raise ModelError(f"{path}: unknown model format (expected a PRISM file: .prism, .pm, .nm)")
+    model = build_model(_read_program(path), const, fix_deadlocks=fix_deadlocks)
     return model, _time.perf_counter() - t0
+
+
+def _has_range(const: str | None) -> bool:
+    from .prism.constants import parse_constants, ranged_names
+    return bool(ranged_names(parse_constants(const)))
+
+
+def _one_value(const: str | None, what: str) -> str | None:
+    """Refuse a range of constant values where one run is meant (``what``)."""
+    from .errors import ModelError
+    from .prism.constants import parse_constants, ranged_names
+    given = parse_constants(const)
+    for name in ranged_names(given):
+        raise ModelError(f"--const {name}={given[name]}: {what} needs one value per constant, "
+                         "not a range (ranges work with pmckit check and pmckit info)")
+    return const
+
+
+def _print_sweep(model: str, what: str, rows: list, names, as_json: bool, **extra) -> None:
+    """The rows of a run over ranges of constants: a table, or one JSON object."""
+    from .checker.sweep import sweep_table
+    if as_json:
+        _json_out({"model": model, **extra, "constants": list(names), "rows": rows})
+        return
+    click.echo(f"model:       {model}")
+    if what:
+        click.echo(what)
+    click.echo(sweep_table(rows, names), nl=False)
 
 
 def _json_out(obj) -> None:
@@ -235,9 +271,23 @@ _MODEL = click.argument("model", type=click.Path(exists=True, dir_okay=False))
 @click.option("--no-fix-deadlocks", is_flag=True,
               help="Fail on deadlock states instead of adding self-loops.")
 def info_cmd(model: str, const: str | None, as_json: bool, no_fix_deadlocks: bool) -> None:
-    """Build MODEL and print its type, size, initial states and labels."""
+    """Build MODEL and print its type, size, initial states and labels.
+
+    With a range of constant values (--const N=2:6), one line per combination."""
     from .prism import info_dict
 
+    if _has_range(const):
+        from .checker.sweep import info_sweep, info_table
+        from .prism import constant_sweep
+        prog = _read_program(model)
+        sweep = constant_sweep(const, prog)
+        rows = info_sweep(prog, sweep, fix_deadlocks=not no_fix_deadlocks)
+        if as_json:
+            _json_out({"model": model, "constants": list(sweep.names), "rows": rows})
+        else:
+            click.echo(f"model: {model} ({prog.model_type})")
+            click.echo(info_table(rows, sweep.names), nl=False)
+        return
     m, secs = _load_model(model, const, not no_fix_deadlocks)
     d = info_dict(m, secs)
     if as_json:
@@ -299,7 +349,9 @@ def check_cmd(model, formula, const, props_file, direction, aps, precision, meth
     """The probability that MODEL satisfies FORMULA.
 
     FORMULA is LTL in Spot syntax over MODEL's labels, or a PRISM property whose atoms
-    are labels or PRISM expressions (Pmax=?, Pmin=?, P=?, P>=0.9 [...]).
+    are labels or PRISM expressions (Pmax=?, Pmin=?, P=?, P>=0.9 [...]).  With ranges
+    of constant values (--const N=2:6,p=0.1:0.1:0.5) it runs once per combination and
+    prints a table.
 
     \b
     Examples:
@@ -325,9 +377,21 @@ def check_cmd(model, formula, const, props_file, direction, aps, precision, meth
         raise ModelError("missing FORMULA (an LTL formula or a PRISM property), or --props FILE")
     t_start = _time.perf_counter()
     phi = parse_ltl(formula)
+    maximize = direction != "min"
+    if _has_range(const):
+        from .checker.sweep import check_sweep
+        from .prism import constant_sweep
+        if sched_file:
+            _one_value(const, "--scheduler")
+        prog = _read_program(model)
+        sweep = constant_sweep(const, prog)
+        rows = check_sweep(prog, sweep, formula=phi, maximize=maximize, method=method,
+                           precision=precision, extra_labels=lambda m: _ap_labels(m, aps),
+                           prism_path=model if storm else None, storm_timeout=storm_timeout)
+        _print_sweep(model, f"formula:     {phi}", rows, sweep.names, as_json, formula=str(phi))
+        return
     m, t_build = _load_model(model, const)
     labels = _ap_labels(m, aps)
-    maximize = direction != "min"
     res = check(m, phi, maximize=maximize, method=method, precision=precision,
                 scheduler=sched_file is not None, labels=labels)
     if sched_file:
@@ -398,54 +462,59 @@ def _check_properties(model, formula, props_file, const, aps, precision, method,
     import time as _time
     from pathlib import Path
 
-    from .checker.ltl import check
+    from .checker.sweep import check_sweep, property_row
     from .errors import ModelError
-    from .prism import build_model, parse_prism, parse_properties, property_labels
-    from .prism.props import split_constants
+    from .prism import build_model, constant_sweep
+    from .prism.ast import Constant
+    from .prism.constants import format_constants
+    from .prism.parse import RawProperty, parse_properties_raw
+    from .prism.props import specs_from_raw
 
     t_start = _time.perf_counter()
-    if not model.endswith((".prism", ".pm", ".nm", ".sm")):
-        raise ModelError(f"{model}: PRISM properties need a PRISM model (.prism, .pm, .nm)")
-    prog = parse_prism(Path(model).read_text(encoding="utf-8"), source=model)
-    model_consts, prop_consts = split_constants(prog, const)
+    prog = _read_program(model)
     if props_file is not None:
         text, source = Path(props_file).read_text(encoding="utf-8"), props_file
     else:
         text, source = formula, None
     # parse before building, so that a bad property fails fast
-    specs = parse_properties(text, source=source, program=prog, constants=prop_consts)
-    if not specs:
+    items = parse_properties_raw(text, source=source, program=prog)
+    n_props = sum(isinstance(it, RawProperty) for it in items)
+    if not n_props:
         raise ModelError(f"{props_file or 'FORMULA'}: no property to check")
-    if sched_file and len(specs) != 1:
+    if sched_file and n_props != 1:
         raise ModelError("--scheduler needs a single property")
+    sweep = constant_sweep(const, prog, [c for c in items if isinstance(c, Constant)], source)
+    if sweep.is_range:
+        if sched_file:
+            _one_value(const, "--scheduler")
+        rows = check_sweep(prog, sweep, items=items, text=text, source=source, method=method,
+                           precision=precision, extra_labels=lambda m: _ap_labels(m, aps),
+                           prism_path=model if storm else None, storm_timeout=storm_timeout)
+        if props_file is None:  # one property: its result in the row itself
+            rows = [{**{k: v for k, v in r.items() if k != "properties"}, **r["properties"][0]}
+                    for r in rows]
+        what = (f"property:    {text.strip()}" if props_file is None
+                else f"properties:  {props_file}")
+        _print_sweep(model, what, rows, sweep.names, as_json,
+                     **({"properties": props_file} if props_file else {}))
+        return
+    (setting,) = sweep.settings()
+    model_consts = {name: setting[name] for name, _ in sweep.model}
+    specs = specs_from_raw(items, text, source=source, program=prog, constants=setting)
     t0 = _time.perf_counter()
     m = build_model(prog, model_consts)
     t_build = _time.perf_counter() - t0
     extra = _ap_labels(m, aps)
-    const_text = ",".join(f"{k}={v}" for k, v in model_consts.items()) or None
+    storm_args = ({"prism_path": model, "constants": format_constants(model_consts),
+                   "timeout": storm_timeout} if storm else None)
     rows = []
     for spec in specs:
-        t0 = _time.perf_counter()
-        labels = property_labels(spec, m, prog, model_consts, extra_labels=extra)
-        res = check(m, spec.path, maximize=spec.maximize_for(m), method=method,
-                    precision=precision, scheduler=sched_file is not None, labels=labels)
+        row, res = property_row(m, spec, prog, model_consts, method=method, precision=precision,
+                                extra_labels=extra, scheduler=sched_file is not None,
+                                storm=storm_args)
         if sched_file:
             from .checker.policy import write_scheduler
             write_scheduler(sched_file, res.product, res.scheduler, formula=spec.text)
-        what = "P" if m.kind == "dtmc" else spec.query
-        row = {"name": spec.name, "property": spec.text, "query": what, "value": res.value,
-               "bound": res.bound,
-               "result": res.value if spec.is_query else spec.holds(res.initial_values),
-               "seconds": round(_time.perf_counter() - t0, 6)}
-        if spec.bound is not None:
-            row["threshold"] = list(spec.bound)
-        if len(res.initial_values) > 1:
-            row["value_max"] = res.value_max
-        if storm:
-            from .checker.storm import cross_check
-            prop = None if extra else spec.storm_query(m.kind)
-            row["storm"] = cross_check(res, prism_path=model, constants=const_text, prop=prop,
-                                       timeout=storm_timeout)
         rows.append(row)
     total = _time.perf_counter() - t_start
     if as_json:
@@ -501,7 +570,7 @@ def verify_cmd(model, formula, policy, const, horizon, reward_name, as_json):
     from .ltl import parse_ltl
 
     phi = parse_ltl(formula)
-    m, _ = _load_model(model, const)
+    m, _ = _load_model(model, _one_value(const, "pmckit verify"))
     rew = _reward_structure(model, m, const, reward_name) if reward_name is not None else None
     pol = read_policy(policy, m)
     r = verify_policy(m, phi, pol, horizon=horizon, reward=rew)
@@ -522,10 +591,8 @@ def verify_cmd(model, formula, policy, const, horizon, reward_name, as_json):
 def _reward_structure(path: str, model, const: str | None, name: str):
     """The reward structure ``name`` of the PRISM file ``path`` evaluated on ``model``."""
     from .errors import ModelError
-    from .prism import build_rewards, parse_constants, parse_prism
-    with open(path, encoding="utf-8") as fh:
-        prog = parse_prism(fh.read(), source=path)
-    rewards = build_rewards(prog, model, parse_constants(const))
+    from .prism import build_rewards
+    rewards = build_rewards(_read_program(path), model, const)
     if name not in rewards:
         known = ", ".join(repr(k) for k in rewards) or "none"
         raise ModelError(f"{path} has no reward structure {name!r} (it has: {known})")
@@ -556,7 +623,7 @@ def plan_cmd(model, formula, const, beta, support, as_json, dot_file):
     from .ltl import parse_ltl
 
     phi = parse_ltl(formula)
-    m, _ = _load_model(model, const)
+    m, _ = _load_model(model, _one_value(const, "pmckit plan"))
     from .checker.product import state_letters
     state_letters(m, phi.aps())  # unknown labels: one clear error before translating
     ts = TransitionSystem.from_mdp(m, support=support)
@@ -639,7 +706,7 @@ def learn_cmd(model, formula, const, method, steps, seed, p1, eval_every, horizo
     from .rl.experiment import learn
 
     phi = parse_ltl(formula)
-    m, _ = _load_model(model, const)
+    m, _ = _load_model(model, _one_value(const, "pmckit learn"))
     from .checker.product import state_letters
     state_letters(m, phi.aps())
 

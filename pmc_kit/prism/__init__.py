@@ -14,7 +14,8 @@ from typing import Mapping
 
 from ..explicit.mdp import SparseMDP
 from .ast import Program
-from .build import BuildResult, Rewards, build, build_model, build_rewards, resolve_constants
+from .build import BuildResult, Rewards, build, build_model, build_rewards
+from .constants import ConstantSweep, constant_sweep, parse_constants, resolve_constants
 from .labels import label_mask
 from .parse import parse_expression, parse_prism
 from .props import (PropertySpec, UnsupportedPropertyError, is_property, parse_properties,
@@ -23,29 +24,8 @@ from .props import (PropertySpec, UnsupportedPropertyError, is_property, parse_p
 __all__ = ["parse_prism", "parse_expression", "build_model", "build", "BuildResult",
            "load_prism", "resolve_constants", "parse_constants", "info_dict", "Program",
            "build_rewards", "Rewards", "label_mask", "parse_properties", "parse_property",
-           "PropertySpec", "property_labels", "is_property", "UnsupportedPropertyError"]
-
-
-def parse_constants(spec: str | Mapping[str, object] | None) -> dict[str, object]:
-    """``"N=10,p=0.3"`` (the CLI's ``--const``) -> ``{"N": "10", "p": "0.3"}``.
-
-    Values stay strings; :func:`build_model` converts them to the declared types.
-    """
-    from ..errors import ModelError
-    if spec is None:
-        return {}
-    if isinstance(spec, Mapping):
-        return dict(spec)
-    out: dict[str, object] = {}
-    for part in spec.split(","):
-        part = part.strip()
-        if not part:
-            continue
-        if "=" not in part:
-            raise ModelError(f"constant definition {part!r} is not of the form NAME=VALUE")
-        name, value = part.split("=", 1)
-        out[name.strip()] = value.strip()
-    return out
+           "PropertySpec", "property_labels", "is_property", "UnsupportedPropertyError",
+           "constant_sweep", "ConstantSweep"]
 
 
 def load_prism(path: str | Path, constants: str | Mapping[str, object] | None = None, *,
@@ -54,7 +34,7 @@ def load_prism(path: str | Path, constants: str | Mapping[str, object] | None = 
     path = Path(path)
     text = path.read_text(encoding="utf-8")
     prog = parse_prism(text, source=str(path))
-    return build_model(prog, parse_constants(constants), fix_deadlocks=fix_deadlocks)
+    return build_model(prog, constants, fix_deadlocks=fix_deadlocks)
 
 
 def info_dict(model: SparseMDP, seconds: float | None = None) -> dict:

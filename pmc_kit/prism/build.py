@@ -38,10 +38,10 @@ from .._arrays import unique
 from ..errors import LimitExceeded, ModelError, PrismSyntaxError, UnsupportedError
 from ..explicit.mdp import SparseMDP
 from . import ast as A
+from .constants import resolve_constants
 from .expressions import Compiled, Scope, compile_expr, evaluate
 
-__all__ = ["build_model", "build", "BuildResult", "resolve_constants", "Variable", "Rewards",
-           "build_rewards"]
+__all__ = ["build_model", "build", "BuildResult", "Variable", "Rewards", "build_rewards"]
 
 log = logging.getLogger(__name__)
 
@@ -65,95 +65,6 @@ SWITCH_FACTOR = 2
 LAYER_WEIGHT = 1000
 #: states per chunk when evaluating the whole code space
 FULL_CHUNK = 1 << 15
-
-
-# ============================================================ constants
-
-def _coerce(name: str, ctype: str | None, value, decl=None):
-    """A user-supplied constant value, converted to the declared type."""
-    if isinstance(value, str):
-        s = value.strip()
-        if s.lower() in ("true", "false"):
-            value = s.lower() == "true"
-        else:
-            try:
-                value = int(s)
-            except ValueError:
-                try:
-                    value = float(s)
-                except ValueError:
-                    raise ModelError(f"constant {name}: cannot read value {value!r}") from None
-    t = ctype or ("bool" if isinstance(value, (bool, np.bool_)) else
-                  "int" if isinstance(value, (int, np.integer)) else "double")
-    if t == "bool":
-        if not isinstance(value, (bool, np.bool_)):
-            raise ModelError(f"constant {name} is bool, but was given {value!r}")
-        return "bool", bool(value)
-    if isinstance(value, (bool, np.bool_)):
-        raise ModelError(f"constant {name} is {t}, but was given {value!r}")
-    if t == "int":
-        if isinstance(value, float) and not value.is_integer():
-            raise ModelError(f"constant {name} is int, but was given {value!r}")
-        return "int", int(value)
-    return "double", float(value)
-
-
-def resolve_constants(program: A.Program, given: Mapping[str, object] | None = None
-                      ) -> dict[str, tuple[str, object]]:
-    """Evaluate all constants: ``name -> (type, value)``.
-
-    ``given`` supplies values for undefined constants (and may override
-    defined ones, as PRISM's ``-const`` does).  Raises :class:`ModelError`
-    listing every constant that is still undefined.
-    """
-    given = dict(given or {})
-    decls = {c.name: c for c in program.constants}
-    scope_err = Scope({}, {}, {}, program.text, program.source)
-    seen: set[str] = set()
-    for c in program.constants:
-        if c.name in seen:
-            raise scope_err.error(f"constant {c.name!r} is declared twice", c)
-        seen.add(c.name)
-    unknown = sorted(set(given) - set(decls))
-    if unknown:
-        raise ModelError("unknown constant(s) given: " + ", ".join(unknown) +
-                         (f" (the model declares: {', '.join(decls)})" if decls else
-                          " (the model declares no constants)"))
-    missing = [c.name for c in program.constants if c.expr is None and c.name not in given]
-    if missing:
-        raise ModelError("undefined constant(s): " + ", ".join(missing) +
-                         " (give values, e.g. --const " +
-                         ",".join(f"{m}=..." for m in missing) + ")")
-    values: dict[str, tuple[str, object]] = {}
-    for name, v in given.items():
-        values[name] = _coerce(name, decls[name].type or "int", v)
-    formulas = {f.name: f.expr for f in program.formulas}
-
-    def ev(name: str, stack: tuple[str, ...]):
-        if name in values:
-            return values[name]
-        c = decls[name]
-        if name in stack:
-            raise scope_err.error(f"constant {name!r} is defined in terms of itself", c)
-        for dep in sorted(A.identifiers(c.expr)):
-            if dep in decls:
-                ev(dep, stack + (name,))
-        scope = Scope(values, {}, formulas, program.text, program.source)
-        comp = compile_expr(c.expr, scope)
-        if not comp.is_const:
-            raise scope.error(f"the value of constant {name!r} is not constant", c.expr)
-        t = c.type or "int"  # PRISM: 'const' alone means 'const int'
-
-        if t == "int" and comp.type == "double":
-            raise scope.error(f"constant {name!r} is int but its value has type double", c.expr)
-        if (t == "bool") != (comp.type == "bool"):
-            raise scope.error(f"constant {name!r} is {t} but its value has type {comp.type}", c.expr)
-        values[name] = (t, (float(comp.const) if t == "double" else comp.const))
-        return values[name]
-
-    for c in program.constants:
-        ev(c.name, ())
-    return values
 
 
 # ============================================================ modules
@@ -396,10 +307,11 @@ class _Builder:
         self.fix_deadlocks = fix_deadlocks
         self.max_states = max_states
         self.consts = resolve_constants(program, constants)
+        declared = self._declared = {c.name for c in program.constants}
         self.formulas = {}
         sc = Scope({}, {}, {}, program.text, program.source)
         for f in program.formulas:
-            if f.name in self.formulas or f.name in self.consts:
+            if f.name in self.formulas or f.name in declared:
                 raise sc.error(f"{f.name!r} is already defined", f)
             self.formulas[f.name] = f.expr
         self.modules = _expand_modules(program, self.formulas)
@@ -454,7 +366,7 @@ class _Builder:
         for v, mi in decls:
             if v.name in seen:
                 raise self.error(f"variable {v.name!r} is declared twice", v)
-            if v.name in self.consts or v.name in self.formulas:
+            if v.name in self._declared or v.name in self.formulas:
                 raise self.error(f"variable {v.name!r} clashes with a constant or formula", v)
             seen[v.name] = v
             if v.type == "unbounded":
@@ -1092,8 +1004,9 @@ def build_model(program: A.Program, constants: Mapping[str, object] | None = Non
                 fix_deadlocks: bool = True, max_states: int | None = None) -> SparseMDP:
     """Build the reachable state space of ``program`` as a :class:`SparseMDP`.
 
-    ``constants`` gives values for undefined constants (``{"N": 10, "p": 0.3}``;
-    strings such as ``"10"`` are accepted).  Deadlock states get a self-loop
+    ``constants`` gives values for the undefined constants (``{"N": 10, "p": 0.3}``,
+    ``{"N": "10"}`` or the text ``"N=10,p=0.3"``; see :mod:`pmc_kit.prism.constants`:
+    constants that the model defines cannot be given).  Deadlock states get a self-loop
     and the label ``deadlock`` (``fix_deadlocks=False`` raises ModelError
     instead).  Labels ``init`` and ``deadlock`` are always present.
     """

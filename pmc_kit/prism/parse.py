@@ -664,12 +664,15 @@ def _program_names(program) -> set[str]:
 
 
 def parse_properties_raw(text: str, *, source: str | None = None,
-                         known_names=frozenset()) -> list:
+                         known_names=frozenset(), program: A.Program | None = None) -> list:
     """Parse a properties file into :class:`~pmc_kit.prism.ast.Constant`,
     ``FormulaDef``, ``LabelDef`` and :class:`RawProperty` items, in file order.
 
-    ``known_names`` (the model's constants, formulas and variables) helps to read
-    ``F<=3`` as a comparison when ``F`` is such a name."""
+    ``known_names`` (the model's constants, formulas and variables, taken from
+    ``program`` when it is given) helps to read ``F<=3`` as a comparison when ``F``
+    is such a name."""
+    if program is not None:
+        known_names = frozenset(known_names) | _program_names(program)
     text = text.replace("\r\n", "\n").replace("\r", "\n")
     parser = _props_parser()
     keywords = _PropKeywords(frozenset(known_names) | frozenset(_DEFINED.findall(text)))
@@ -697,8 +700,7 @@ def parse_properties(text: str, *, source: str | None = None, program: A.Program
     """
     from .props import specs_from_raw
     text = text.replace("\r\n", "\n").replace("\r", "\n")
-    known = _program_names(program) if program is not None else frozenset()
-    items = parse_properties_raw(text, source=source, known_names=known)
+    items = parse_properties_raw(text, source=source, program=program)
     return specs_from_raw(items, text, source=source, program=program, constants=constants)
 
 

@@ -41,12 +41,13 @@ import numpy as np
 from ..errors import ModelError, PrismSyntaxError
 from ..ltl import FALSE, TRUE, And, Ap, Equiv, F, Formula, G, Implies, Not, Or, R, U, W, X
 from . import ast as A
+from .constants import parse_constants, property_constants, resolve_constants
 from .expressions import Scope, compile_expr, evaluate
 from .parse import (LabelRef, PathOp, RawProperty, TimeBound, UnsupportedPropertyError,
                     parse_properties, parse_property)
 
 __all__ = ["PropertySpec", "parse_properties", "parse_property", "property_labels",
-           "is_property", "expr_text", "split_constants", "specs_from_raw",
+           "is_property", "expr_text", "specs_from_raw",
            "UnsupportedPropertyError", "MAX_UNROLL"]
 
 #: largest step bound that is unrolled into nested X (larger ones are refused)
@@ -309,22 +310,6 @@ def _idents(e) -> list[A.Ident]:
     return out
 
 
-def _coerce_given(name: str, ctype, value):
-    from .build import _coerce
-    return _coerce(name, ctype, value)
-
-
-def split_constants(program: A.Program | None, given) -> tuple[dict, dict]:
-    """Split ``--const`` values (a dict or ``"N=10,k=3"``) into those of the model
-    and the rest (for the properties file)."""
-    from . import parse_constants
-    given = parse_constants(given)
-    names = {c.name for c in program.constants} if program is not None else set()
-    mine = {k: v for k, v in given.items() if k in names}
-    rest = {k: v for k, v in given.items() if k not in names}
-    return mine, rest
-
-
 class _Converter:
     """Raw path expression -> LTL formula, collecting the atoms."""
 
@@ -471,55 +456,17 @@ class _Converter:
         return f
 
 
-def _resolve_file_constants(items, text, source, given, prog_consts, formulas):
-    """Evaluate the properties file's constants in order; returns name -> (type, value)."""
-    values: dict[str, tuple[str, object]] = {}
-    prog_names = set(prog_consts)
-    seen = set()
-    for c in items:
-        if not isinstance(c, A.Constant):
-            continue
-        if c.name in seen or c.name in prog_names:
-            raise _error(f"constant {c.name!r} is already defined"
-                         + (" in the model" if c.name in prog_names else ""), c, text, source)
-        seen.add(c.name)
-        t = c.type or "int"
-        if c.expr is None:
-            if c.name not in given:
-                raise ModelError(f"undefined constant {c.name} in the properties "
-                                 f"(give a value, e.g. --const {c.name}=...)")
-            values[c.name] = _coerce_given(c.name, t, given[c.name])
-            continue
-        scope = Scope({**prog_consts, **values}, {}, formulas, text, source)
-        comp = compile_expr(c.expr, scope)
-        if not comp.is_const:
-            raise _error(f"the value of constant {c.name!r} is not constant", c.expr, text, source)
-        if t == "int" and comp.type == "double":
-            raise _error(f"constant {c.name!r} is int but its value has type double", c.expr,
-                         text, source)
-        if (t == "bool") != (comp.type == "bool"):
-            raise _error(f"constant {c.name!r} is {t} but its value has type {comp.type}",
-                         c.expr, text, source)
-        values[c.name] = (t, float(comp.const) if t == "double" else comp.const)
-    unknown = sorted(set(given) - seen)
-    if unknown:
-        raise ModelError("unknown constant(s) given: " + ", ".join(unknown))
-    return values
-
-
 def specs_from_raw(items: list, text: str, *, source: str | None = None,
                    program: A.Program | None = None, constants=None) -> list[PropertySpec]:
-    """Turn :func:`~pmc_kit.prism.parse.parse_properties_raw` items into specs."""
-    from . import parse_constants
-    from .build import resolve_constants
+    """Turn :func:`~pmc_kit.prism.parse.parse_properties_raw` items into specs.
 
+    ``constants`` gives values (a mapping or the ``--const`` text) for undefined
+    constants of the properties file and of the model (``program``); only those
+    that the properties use must be given."""
+    text = text.replace("\r\n", "\n").replace("\r", "\n")
     given = parse_constants(constants)
-    prog_consts: dict = {}
     prog_formulas: dict = {}
     if program is not None:
-        mine = {k: v for k, v in given.items() if program.constant(k) is not None}
-        given = {k: v for k, v in given.items() if k not in mine}
-        prog_consts = resolve_constants(program, mine)
         prog_formulas = {f.name: f.expr for f in program.formulas}
     file_formulas: dict[str, A.Expr] = {}
     file_labels: dict[str, A.Expr] = {}
@@ -533,7 +480,8 @@ def specs_from_raw(items: list, text: str, *, source: str | None = None,
                 raise _error(f"label {it.name!r} is defined twice", it, text, source)
             file_labels[it.name] = it.expr
     formulas = {**prog_formulas, **file_formulas}
-    file_consts = _resolve_file_constants(items, text, source, given, prog_consts, formulas)
+    prog_consts, file_consts = property_constants(items, given, program, formulas, file_labels,
+                                                  text=text, source=source)
     consts = {**prog_consts, **file_consts}
     file_names = set(file_consts) | set(file_formulas) | set(file_labels)
     out = []
@@ -584,13 +532,13 @@ def property_labels(spec: PropertySpec, model, program: A.Program | None = None,
     Raises :class:`PrismSyntaxError` (with the position in the property) for
     unknown identifiers or labels and for atoms that are not Boolean.
     """
-    from .build import resolve_constants
     from .labels import _TYPES
 
     consts: dict = {}
     formulas: dict = {}
     if program is not None:
-        mine, _ = split_constants(program, constants)
+        given = parse_constants(constants)
+        mine = {k: v for k, v in given.items() if program.constant(k) is not None}
         consts.update(resolve_constants(program, mine))
         formulas.update({f.name: f.expr for f in program.formulas})
     consts.update(spec.constants)

@@ -49,11 +49,11 @@ BAD = [
      "in state (x=2)", 4, 3),
     ("undefined constants listed", "dtmc\nconst int N;\nconst double p;\nconst int K = 2;\n"
      "module m\n  x : [0..N] init 0;\n  [] true -> p:true + 1-p:true;\nendmodule\n",
-     None, ModelError, "undefined constant(s): N, p", None, None),
+     None, ModelError, "bad.prism: undefined constants N, p (give values with --const N=...,p=...)", None, None),
     ("one constant still undefined", "dtmc\nconst int N;\nconst double p;\n"
      "module m\n  x : [0..N] init 0;\n  [] true -> p:true + 1-p:true;\nendmodule\n",
-     {"N": 3}, ModelError, "undefined constant(s): p", None, None),
-    ("unknown constant given", "dtmc" + OK_MODULE, {"M": 3}, ModelError, "unknown constant(s) given: M",
+     {"N": 3}, ModelError, "bad.prism: undefined constant p (give value with --const p=...)", None, None),
+    ("unknown constant given", "dtmc" + OK_MODULE, {"M": 3}, ModelError, "--const: unknown constant M (undefined constants: bad.prism: none)",
      None, None),
     ("constant of wrong type given", "dtmc\nconst int N;\nmodule m\n  x : [0..N] init 0;\n"
      "  [] true -> true;\nendmodule\n", {"N": 0.5}, ModelError, "constant N is int, but was given 0.5",
