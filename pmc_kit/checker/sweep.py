@@ -106,7 +106,6 @@ def check_sweep(program: Program, sweep: ConstantSweep, *, formula: Formula | No
             storm = {"prism_path": prism_path, "constants": format_constants(mc)}
             if storm_timeout is not None:
                 storm["timeout"] = storm_timeout
-        base = {"model": _sizes(m), "seconds": {"build": round(t_build, 6)}}
         if formula is not None:
             t0 = time.perf_counter()
             key = (formula, maximize)
@@ -114,7 +113,8 @@ def check_sweep(program: Program, sweep: ConstantSweep, *, formula: Formula | No
                         scheduler=False, labels=extra, dra=dras.get(key))
             dras[key] = res.product.dra
             what = "P" if m.kind == "dtmc" else ("Pmax" if maximize else "Pmin")
-            row = {"constants": dict(mc), **base, **_result(res, what)}
+            row = {"constants": dict(mc), "model": _sizes(m),
+                   "seconds": {"build": round(t_build, 6)}, **_result(res, what)}
             row["seconds"]["check"] = round(time.perf_counter() - t0, 6)
             if storm is not None:
                 kind = "P=?" if m.kind == "dtmc" else f"{what}=?"
@@ -128,7 +128,8 @@ def check_sweep(program: Program, sweep: ConstantSweep, *, formula: Formula | No
             props = [property_row(m, spec, program, mc, method=method, precision=precision,
                                   extra_labels=extra, storm=storm, dras=dras)[0]
                      for spec in specs]
-            rows.append({"constants": {**mc, **pc}, **base, "properties": props})
+            rows.append({"constants": {**mc, **pc}, "model": _sizes(m),
+                         "seconds": {"build": round(t_build, 6)}, "properties": props})
     return rows
 
 

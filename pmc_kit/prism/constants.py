@@ -94,7 +94,7 @@ def ranged_names(given: Mapping[str, object]) -> list[str]:
 
 # ============================================================ types
 
-def _read(name: str, value):
+def _read(name: str, value, where: str = ""):
     """A text value as bool, int or float (other values pass through)."""
     if not isinstance(value, str):
         return value
@@ -108,64 +108,70 @@ def _read(name: str, value):
     try:
         return float(s)
     except ValueError:
-        raise ModelError(f"constant {name}: cannot read the value {value!r}") from None
+        raise ModelError(f"{where}constant {name}: cannot read the value {value!r}") from None
 
 
-def coerce(name: str, ctype: str | None, value) -> tuple[str, object]:
-    """A given value (text, bool, int or float) converted to the declared type."""
+def coerce(name: str, ctype: str | None, value, *, where: str = "") -> tuple[str, object]:
+    """A given value (text, bool, int or float) converted to the declared type
+    (``where`` prefixes the error messages, e.g. ``"model.pm: "``)."""
     if is_range(value):
-        raise ModelError(f"constant {name}: a range of values ({value}) needs a command that "
-                         "runs once per value (pmckit check or pmckit info); give one value")
-    value = _read(name, value)
+        raise ModelError(f"{where}constant {name}: a range ({value}) has several values; give "
+                         "one value, or expand the range with constant_sweep()")
+    shown = value if isinstance(value, str) else repr(value)
+    value = _read(name, value, where)
     if isinstance(value, Fraction):
         value = float(value)
     t = ctype or ("bool" if isinstance(value, (bool, np.bool_)) else
                   "int" if isinstance(value, (int, np.integer)) else "double")
     if t == "bool":
         if not isinstance(value, (bool, np.bool_)):
-            raise ModelError(f"constant {name} is bool, but was given {value!r}")
+            raise ModelError(f"{where}constant {name} is bool, but was given {shown}")
         return "bool", bool(value)
     if isinstance(value, (bool, np.bool_)):
-        raise ModelError(f"constant {name} is {t}, but was given {value!r}")
+        raise ModelError(f"{where}constant {name} is {t}, but was given {shown}")
     if t == "int":
         if isinstance(value, (float, np.floating)) and not float(value).is_integer():
-            raise ModelError(f"constant {name} is int, but was given {value!r}")
+            raise ModelError(f"{where}constant {name} is int, but was given {shown}")
         return "int", int(value)
     return "double", float(value)
 
 
-def _number(name: str, ctype: str, text: str, whole: str) -> Fraction:
-    v = _read(name, text)
+def _number(name: str, ctype: str, text: str, whole: str, where: str) -> Fraction:
+    v = _read(name, text, where)
     if isinstance(v, bool):
-        raise ModelError(f"constant {name}: the range {whole} must consist of numbers")
+        raise ModelError(f"{where}constant {name}: the range {whole} must consist of numbers")
     if ctype == "int" and not (isinstance(v, int) or float(v).is_integer()):
-        raise ModelError(f"constant {name} is int, but the range {whole} contains {text}")
+        raise ModelError(f"{where}constant {name} is int, but the range {whole} contains "
+                         f"{text.strip()}")
     return Fraction(text.strip()) if isinstance(v, float) else Fraction(v)
 
 
-def expand_range(name: str, ctype: str | None, text: str) -> tuple:
+def expand_range(name: str, ctype: str | None, text: str, *, where: str = "") -> tuple:
     """The values of ``start:end`` (step 1) or ``start:step:end`` for a constant of
-    type ``ctype``; doubles are computed exactly from the decimal texts."""
+    type ``ctype``; doubles are computed exactly from the decimal texts.  A zero or
+    wrong-signed step, or an empty range, is an error."""
     t = ctype or "int"
     parts = text.split(":")
     if t == "bool":
-        raise ModelError(f"constant {name} is bool; a range ({text}) needs an int or double")
+        raise ModelError(f"{where}constant {name} is bool; a range ({text}) needs an int or "
+                         "a double constant")
     if len(parts) not in (2, 3) or not all(p.strip() for p in parts):
-        raise ModelError(f"constant {name}: {text!r} is not a range start:end or start:step:end")
-    start = _number(name, t, parts[0], text)
-    end = _number(name, t, parts[-1], text)
-    step = _number(name, t, parts[1], text) if len(parts) == 3 else Fraction(1)
+        raise ModelError(f"{where}constant {name}: {text!r} is not a range start:end or "
+                         "start:step:end")
+    start = _number(name, t, parts[0], text, where)
+    end = _number(name, t, parts[-1], text, where)
+    step = _number(name, t, parts[1], text, where) if len(parts) == 3 else Fraction(1)
     if step == 0:
-        raise ModelError(f"constant {name}: the range {text} has step 0")
+        raise ModelError(f"{where}constant {name}: the range {text} has step 0")
     if (end - start) * step < 0:
         if len(parts) == 2:
-            raise ModelError(f"constant {name}: the range {text} is empty (its end is below "
-                             f"its start; count down with {parts[0]}:-1:{parts[1]})")
-        raise ModelError(f"constant {name}: the range {text} never reaches its end (the step "
-                         f"{parts[1].strip()} goes the wrong way)")
+            raise ModelError(f"{where}constant {name}: the range {text} is empty (its end is "
+                             f"below its start; count down with {parts[0]}:-1:{parts[1]})")
+        raise ModelError(f"{where}constant {name}: the range {text} never reaches its end "
+                         f"(the step {parts[1].strip()} goes the wrong way)")
     n = int((end - start) / step) + 1
     if n > MAX_VALUES:
-        raise ModelError(f"constant {name}: the range {text} has {n} values "
+        raise ModelError(f"{where}constant {name}: the range {text} has {n} values "
                          f"(at most {MAX_VALUES})")
     vals = (start + i * step for i in range(n))
     return tuple(int(v) for v in vals) if t == "int" else tuple(float(v) for v in vals)
@@ -366,7 +372,7 @@ def evaluate_constants(decls: Sequence[A.Constant], given: Mapping[str, object],
         t = c.type or "int"  # PRISM: 'const' alone means 'const int'
         if c.expr is None:
             if c.name in given:
-                values[c.name] = coerce(c.name, t, given[c.name])
+                values[c.name] = coerce(c.name, t, given[c.name], where=_where(source))
             else:
                 missing[c.name] = {c.name}
             continue
@@ -532,8 +538,8 @@ def constant_sweep(given, program: A.Program | None, file_constants: Sequence[A.
         for c in decls:
             if c.name in values:
                 v = values[c.name]
-                vals = (expand_range(c.name, c.type, v) if is_range(v)
-                        else (coerce(c.name, c.type or "int", v)[1],))
+                vals = (expand_range(c.name, c.type, v, where=f"{option}: ") if is_range(v)
+                        else (coerce(c.name, c.type or "int", v, where=f"{option}: ")[1],))
                 out.append((c.name, vals))
         return tuple(out)
 
