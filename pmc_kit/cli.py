@@ -227,19 +227,14 @@ def _load_model(path: str, const: str | None, fix_deadlocks: bool = True):
 
 
 def _has_range(const: str | None) -> bool:
-    from .prism.constants import parse_constants, ranged_names
-    return bool(ranged_names(parse_constants(const)))
+    from .prism.constants import has_range
+    return has_range(const)
 
 
 def _one_value(const: str | None, what: str) -> str | None:
     """Refuse a range of constant values where one run is meant (``what``)."""
-    from .errors import ModelError
-    from .prism.constants import parse_constants, ranged_names
-    given = parse_constants(const)
-    for name in ranged_names(given):
-        raise ModelError(f"--const {name}={given[name]}: {what} needs one value per constant, "
-                         "not a range (ranges work with pmckit check and pmckit info)")
-    return const
+    from .prism.constants import refuse_ranges
+    return refuse_ranges(const, what)
 
 
 def _print_sweep(model: str, what: str, rows: list, names, as_json: bool, **extra) -> None:
@@ -285,7 +280,7 @@ def info_cmd(model: str, const: str | None, as_json: bool, no_fix_deadlocks: boo
         if as_json:
             _json_out({"model": model, "constants": list(sweep.names), "rows": rows})
         else:
-            click.echo(f"model: {model} ({prog.model_type})")
+            click.echo(f"model:       {model} ({prog.model_type})")
             click.echo(info_table(rows, sweep.names), nl=False)
         return
     m, secs = _load_model(model, const, not no_fix_deadlocks)

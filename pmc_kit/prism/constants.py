@@ -43,7 +43,8 @@ from . import ast as A
 from .expressions import Scope, compile_expr
 from .parse import LabelRef, PathOp, RawProperty
 
-__all__ = ["parse_constants", "is_range", "ranged_names", "coerce", "expand_range",
+__all__ = ["parse_constants", "is_range", "ranged_names", "has_range", "refuse_ranges",
+           "coerce", "expand_range",
            "assign_given", "evaluate_constants", "resolve_constants", "model_uses", "closure",
            "property_names", "property_constants",
            "ConstantSweep", "constant_sweep", "format_value", "format_constants", "MAX_VALUES"]
@@ -90,6 +91,22 @@ def is_range(value) -> bool:
 def ranged_names(given: Mapping[str, object]) -> list[str]:
     """The names whose given value is a range."""
     return [k for k, v in given.items() if is_range(v)]
+
+
+def has_range(spec: str | Mapping[str, object] | None) -> bool:
+    """Whether the ``--const`` text (or mapping) gives some constant a range."""
+    return bool(ranged_names(parse_constants(spec)))
+
+
+def refuse_ranges(spec, what: str, *, option: str = "--const"):
+    """``spec`` itself, or an error if it gives a range to ``what`` (a command that
+    runs once)."""
+    given = parse_constants(spec, option=option)
+    ranged = ranged_names(given)
+    if ranged:
+        raise ModelError(f"{option} {ranged[0]}={given[ranged[0]]}: {what} needs one value per "
+                         "constant, not a range (ranges work with pmckit check and pmckit info)")
+    return spec
 
 
 # ============================================================ types
