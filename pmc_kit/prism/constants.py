@@ -219,28 +219,28 @@ def _deps(e: A.Expr | None, formulas: Mapping[str, A.Expr]) -> set[str]:
     if e is None:
         return set()
     out: set[str] = set()
-    todo = [e]
+    pending = [e]
     seen: set[str] = set()
-    while todo:
-        for name in A.identifiers(todo.pop()):
+    while pending:
+        for name in A.identifiers(pending.pop()):
             out.add(name)
             if name in formulas and name not in seen:
                 seen.add(name)
-                todo.append(formulas[name])
+                pending.append(formulas[name])
     return out
 
 
 def closure(roots: Iterable[str], *deps: Mapping[str, Iterable[str]]) -> set[str]:
     """Every name reachable from ``roots`` through the dependency maps (name -> names)."""
     out: set[str] = set()
-    todo = list(roots)
-    while todo:
-        x = todo.pop()
+    pending = list(roots)
+    while pending:
+        x = pending.pop()
         if x in out:
             continue
         out.add(x)
         for d in deps:
-            todo.extend(d.get(x, ()))
+            pending.extend(d.get(x, ()))
     return out
 
 

@@ -126,8 +126,8 @@ def fill(path: Path) -> None:
     prog = parse_prism(rf.model.read_text(encoding="utf-8"), source=str(rf.model))
     items = parse_properties_raw(text, source=str(path), program=prog)
     decls = [c for c in items if isinstance(c, Constant)]
-    todo = [b for b in rf.blocks if not any(r.is_error for r in b.results)]
-    rows: dict[int, list] = {b.line: [] for b in todo}
+    blocks = [b for b in rf.blocks if not any(r.is_error for r in b.results)]
+    rows: dict[int, list] = {b.line: [] for b in blocks}
     for setting in rf.settings:
         sweep = constant_sweep(setting, prog, decls, str(path))
         for mc in sweep.model_settings():
@@ -135,13 +135,13 @@ def fill(path: Path) -> None:
             extra = {c.name: 0 for c in prog.constants if c.expr is None and c.name not in mc}
             consts = ",".join(f"{k}={format_value(v)}" for k, v in {**mc, **extra}.items())
             combos = [{**mc, **pc} for pc in sweep.property_settings()]
-            props = [expand(b.text, text, c, prog.model_type) for c in combos for b in todo]
+            props = [expand(b.text, text, c, prog.model_type) for c in combos for b in blocks]
             vals = iter(storm_values(rf.model, consts, props))
             for c in combos:
-                for b in todo:
+                for b in blocks:
                     rows[b.line].append((c, next(vals)))
     lines = text.splitlines()
-    for b in sorted(todo, key=lambda b: -b.line):
+    for b in sorted(blocks, key=lambda b: -b.line):
         new = result_lines(rows[b.line])
         for r in sorted(b.results, key=lambda r: -r.line):
             del lines[r.line - 1]
