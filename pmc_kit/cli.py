@@ -332,7 +332,8 @@ def check_cmd(model, formula, const, props_file, direction, aps, precision, meth
                 scheduler=sched_file is not None, labels=labels)
     if sched_file:
         from .checker.policy import write_scheduler
-        write_scheduler(sched_file, res.product, res.scheduler, formula=str(phi))
+        write_scheduler(sched_file, res.product, res.scheduler, formula=str(phi),
+                        query="P" if m.kind == "dtmc" else ("Pmax" if maximize else "Pmin"))
     total = _time.perf_counter() - t_start
     secs = {"build": t_build, **res.seconds}
     secs["total"] = total
@@ -431,7 +432,8 @@ def _check_properties(model, formula, props_file, const, aps, precision, method,
                     precision=precision, scheduler=sched_file is not None, labels=labels)
         if sched_file:
             from .checker.policy import write_scheduler
-            write_scheduler(sched_file, res.product, res.scheduler, formula=spec.text)
+            write_scheduler(sched_file, res.product, res.scheduler, formula=spec.text,
+                            query="P" if m.kind == "dtmc" else spec.query)
         what = "P" if m.kind == "dtmc" else spec.query
         row = {"name": spec.name, "property": spec.text, "query": what, "value": res.value,
                "bound": res.bound,
@@ -489,24 +491,59 @@ def _check_properties(model, formula, props_file, const, aps, precision, method,
 @click.argument("formula")
 @click.argument("policy", type=click.Path(exists=True, dir_okay=False))
 @_CONST
+@click.option("--max", "direction", flag_value="max", default=None,
+              help="Compare with Pmax (default: the optimum the policy was made for).")
+@click.option("--min", "direction", flag_value="min", help="Compare with Pmin.")
+@click.option("--ap", "aps", multiple=True, metavar="NAME=EXPR",
+              help="Define a proposition by a PRISM expression, e.g. --ap 'near=x<=2'.")
 @click.option("--horizon", type=int, default=None,
               help="Also the probability of reaching an accepting automaton state within H steps.")
 @click.option("--reward", "reward_name", default=None, metavar="NAME",
               help="Also the expected reward (PRISM reward structure NAME; \"\" for the "
                    "unnamed one) accumulated until an accepting automaton state is reached.")
 @click.option("--json", "as_json", is_flag=True, help="One JSON object.")
-def verify_cmd(model, formula, policy, const, horizon, reward_name, as_json):
-    """Verify a saved POLICY (from `check --scheduler` or `learn -o`) exactly on MODEL."""
-    from .checker.policy import read_policy, verify_policy
-    from .ltl import parse_ltl
+def verify_cmd(model, formula, policy, const, direction, aps, horizon, reward_name, as_json):
+    """The exact probability of FORMULA under a saved POLICY on MODEL, beside the optimum.
 
-    phi = parse_ltl(formula)
-    m, _ = _load_model(model, const)
+    POLICY is a file of `check --scheduler` or `learn -o`; its memory is composed with
+    FORMULA's automaton, so a scheduler made for one formula can be verified against
+    another.  FORMULA is LTL or a PRISM property (whose direction is the optimum's).
+    The optimum is Pmin for a scheduler made for Pmin, else Pmax (--min/--max choose).
+    """
+    from .checker.policy import read_policy, verify_policy
+    from .errors import ModelError
+    from .ltl import parse_ltl
+    from .prism import is_property
+
+    maximize = None if direction is None else direction == "max"
+    if is_property(formula):
+        from pathlib import Path
+
+        from .prism import build_model, parse_prism, parse_property, property_labels
+        from .prism.props import split_constants
+        if not model.endswith((".prism", ".pm", ".nm", ".sm")):
+            raise ModelError(f"{model}: PRISM properties need a PRISM model (.prism, .pm, .nm)")
+        prog = parse_prism(Path(model).read_text(encoding="utf-8"), source=model)
+        model_consts, prop_consts = split_constants(prog, const)
+        spec = parse_property(formula, program=prog, constants=prop_consts)
+        m = build_model(prog, model_consts)
+        extra = _ap_labels(m, aps)
+        labels = dict(extra or {})
+        labels.update(property_labels(spec, m, prog, model_consts, extra_labels=extra))
+        phi = spec.path
+        if maximize is None:
+            maximize = spec.maximize_for(m)
+    else:
+        phi = parse_ltl(formula)
+        m, _ = _load_model(model, const)
+        labels = _ap_labels(m, aps)
     rew = _reward_structure(model, m, const, reward_name) if reward_name is not None else None
     pol = read_policy(policy, m)
-    r = verify_policy(m, phi, pol, horizon=horizon, reward=rew)
+    r = verify_policy(m, phi, pol, maximize=maximize, horizon=horizon, reward=rew,
+                      labels=labels)
     if as_json:
-        d = {"value": r.value, "optimum": r.optimum, "ratio": r.ratio}
+        d = {"value": r.value, "optimum": r.optimum, "query": r.query, "ratio": r.ratio,
+             "memory": r.how, "product": {"states": r.product.num_states}}
         if horizon is not None:
             d["bounded"] = r.bounded
             d["horizon"] = horizon

@@ -19,6 +19,7 @@ __all__ = [
     "PrismSyntaxError",
     "HoaSyntaxError",
     "ModelError",
+    "PolicyError",
     "UnsupportedError",
     "LimitExceeded",
     "CrossCheckMismatch",
@@ -94,6 +95,10 @@ class HoaSyntaxError(SourceError):
 
 class ModelError(PmcKitError, ValueError):
     """A model that is not well-formed (probabilities, ranges, labels, ...)."""
+
+
+class PolicyError(ModelError):
+    """A policy or scheduler (file) that is malformed or does not fit the model or formula."""
 
 
 class UnsupportedError(PmcKitError, NotImplementedError):

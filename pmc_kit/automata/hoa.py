@@ -582,7 +582,7 @@ def hoa_to_nba(a: HoaAutomaton) -> NBA:
     return NBA(tuple(a.aps), a.num_states, a.starts, edges, len(sets), name=a.name)
 
 
-def hoa_to_dra(a: HoaAutomaton) -> DRA:
+def hoa_to_dra(a: HoaAutomaton, *, keep_states: bool = False) -> DRA:
     if not a.is_deterministic():
         raise UnsupportedError("only deterministic HOA automata convert to a DRA")
     k = len(a.aps)
@@ -615,6 +615,8 @@ def hoa_to_dra(a: HoaAutomaton) -> DRA:
         s, neg = atom
         return (s in marks) != neg
 
+    if keep_states:
+        return _dra_in_file_numbering(a, tbl, smarks, dnf, multi, state_based, holds_atom)
     s0 = a.starts[0]
     start = (s0, smarks[s0] if state_based else frozenset(), tuple(0 for _ in multi),
              frozenset())
@@ -669,14 +671,47 @@ def hoa_to_dra(a: HoaAutomaton) -> DRA:
                name=a.name).minimize()
 
 
-def parse_hoa(text: str, *, kind: str = "auto"):
+def _dra_in_file_numbering(a: HoaAutomaton, tbl, smarks, dnf, multi, state_based,
+                           holds_atom) -> DRA:
+    """The DRA of a deterministic automaton with state-based Rabin-like acceptance, with
+    the file's state numbers (no reduction); missing edges go to an added rejecting sink."""
+    if not state_based or multi:
+        raise UnsupportedError(
+            "the automaton keeps its state numbers only with state-based acceptance and "
+            "at most one Inf per disjunct of its condition (a Rabin condition)")
+    n = a.num_states
+    sink = bool((tbl < 0).any())
+    N = n + sink
+    delta = np.where(tbl < 0, n, tbl)
+    if sink:
+        delta = np.vstack([delta, np.full((1, tbl.shape[1]), n, np.int64)])
+    fin = np.zeros((len(dnf), N), dtype=bool)
+    inf = np.zeros((len(dnf), N), dtype=bool)
+    for q in range(n):
+        for di, (fins, infs) in enumerate(dnf):
+            fin[di, q] = any(holds_atom(f, smarks[q]) for f in fins)
+            inf[di, q] = not infs or holds_atom(infs[0], smarks[q])
+    if sink:
+        fin[:, n] = True
+        inf[:, n] = False
+    return DRA(tuple(a.aps), delta, a.starts[0], fin, inf, name=a.name)
+
+
+def parse_hoa(text: str, *, kind: str = "auto", keep_states: bool = False):
     """Read a HOA v1 automaton.
 
     ``kind="auto"``: a deterministic automaton becomes a :class:`DRA`
     (whatever its Fin/Inf condition), a nondeterministic one an
     :class:`NBA` (generalised Büchi).  ``kind="dra"`` / ``"nba"`` force one.
+    ``keep_states=True`` (with ``kind="dra"``) keeps the file's state numbers and
+    does not reduce the automaton, so that other data can refer to its states; this
+    needs state-based acceptance with a Rabin-like condition (as :func:`to_hoa` writes).
     """
     a = read_hoa(text)
+    if keep_states:
+        if not a.starts:
+            raise UnsupportedError("an automaton without initial state cannot be a DRA")
+        return hoa_to_dra(a, keep_states=True)
     if not a.starts:
         if kind == "dra":
             raise UnsupportedError("an automaton without initial state cannot be a DRA")

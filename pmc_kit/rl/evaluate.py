@@ -101,7 +101,7 @@ class Evaluator:
     def evaluate(self, table: np.ndarray) -> Evaluation:
         """Verify the policy ``table[s, q]`` (env action indices)."""
         pr = verify_policy(self.model, self.formula, self.policy_callable(table),
-                           optimum=False, dra=self.dra)
+                           optimum=False, dra=self.dra, formula_dra=self.dra)
         if pr.product.num_states != self.prod.num_states:  # pragma: no cover - deterministic BFS
             raise AssertionError("verify_policy built a different product")
         chain = induced_dtmc(self.prod.mdp, pr.choices)

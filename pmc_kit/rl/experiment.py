@@ -274,7 +274,7 @@ def _run_one(spec: dict) -> dict:
         from .plots import policy_map
         ev = res.evaluator
         pr = verify_policy(ev.model, ev.formula, ev.policy_callable(res.table), optimum=False,
-                           dra=ev.dra)
+                           dra=ev.dra, formula_dra=ev.dra)
         policy_map(res.env, pr.product, pr.choices, res.table, spec["policy_png"],
                    title=f"{spec['method']} seed {spec['seed']}: P(phi) = "
                          f"{res.evaluation.prob:.3f}, within horizon {res.evaluation.bounded:.3f}")

@@ -36,7 +36,7 @@ def test_summary_line(mdp):
     r = verify_policy(mdp, "F goal & G !bad", ["safe", "stay", "stay", "stay"])
     assert r.value == pytest.approx(0.5) and r.optimum == pytest.approx(0.9)
     r = verify_policy(mdp, "F goal", ["safe", "stay", "stay", "stay"])
-    assert r.summary() == "policy 0.5000, optimum 0.9000, 55.6%"
+    assert r.summary() == "policy 0.5000, Pmax 0.9000, 55.6%"
 
 
 def test_bounded_and_reward(mdp):
