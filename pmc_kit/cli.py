@@ -510,7 +510,7 @@ def verify_cmd(model, formula, policy, const, direction, aps, horizon, reward_na
     another.  FORMULA is LTL or a PRISM property (whose direction is the optimum's).
     The optimum is Pmin for a scheduler made for Pmin, else Pmax (--min/--max choose).
     """
-    from .checker.policy import read_policy, verify_policy
+    from .checker.policy import memory_labels, read_policy, verify_policy
     from .errors import ModelError
     from .ltl import parse_ltl
     from .prism import is_property
@@ -540,7 +540,7 @@ def verify_cmd(model, formula, policy, const, direction, aps, horizon, reward_na
     rew = _reward_structure(model, m, const, reward_name) if reward_name is not None else None
     pol = read_policy(policy, m)
     r = verify_policy(m, phi, pol, maximize=maximize, horizon=horizon, reward=rew,
-                      labels=labels)
+                      labels=memory_labels(m, pol, labels))
     if as_json:
         d = {"value": r.value, "optimum": r.optimum, "query": r.query, "ratio": r.ratio,
              "memory": r.how, "product": {"states": r.product.num_states}}

@@ -37,7 +37,7 @@ from .product import Product
 from .reach import bounded_reach
 
 __all__ = ["FiniteMemoryPolicy", "ChoiceTable", "PolicyResult", "verify_policy",
-           "scheduler_rows", "write_scheduler", "read_policy"]
+           "memory_labels", "scheduler_rows", "write_scheduler", "read_policy"]
 
 
 @dataclass(eq=False)
@@ -224,6 +224,39 @@ def verify_policy(model: SparseMDP, formula, policy, *, optimum: bool = True,
     return PolicyResult(value=value, optimum=opt, bounded=bnd, horizon=horizon,
                         expected_reward=rew, product=prod, choices=choices, query=query,
                         memory_state=mp.memory_state, how=mp.how)
+
+
+def memory_labels(model: SparseMDP, policy, labels: Mapping[str, np.ndarray] | None = None
+                  ) -> dict[str, np.ndarray] | None:
+    """``labels`` plus the propositions of a policy's memory automaton that are neither
+    labels of ``model`` nor in ``labels``, read as PRISM expressions over the model's
+    variables: a scheduler made for a PRISM property reads its expression atoms under
+    their text (``x=2 & y=7``).  Names that are no such expression are left out (the
+    verification then names them).
+
+    Examples
+    --------
+    >>> from pmc_kit.explicit import GridWorld
+    >>> from pmc_kit.automata import translate
+    >>> m = GridWorld.paper().build()
+    >>> pol = FiniteMemoryPolicy({}, automaton=translate('F "x=2 & y=7"'))
+    >>> sorted(memory_labels(m, pol)), int(memory_labels(m, pol)["x=2 & y=7"].sum())
+    (['x=2 & y=7'], 1)
+    """
+    aut = getattr(policy, "automaton", None)
+    if aut is None:
+        return labels
+    from ..errors import PmcKitError
+    from ..prism import label_mask
+    out = dict(labels or {})
+    for ap in aut.aps:
+        if ap in model.labels or ap in out:
+            continue
+        try:
+            out[ap] = label_mask(model, ap)
+        except PmcKitError:
+            continue
+    return out or labels
 
 
 def _expected_reward(model, prod, chain, choices, goal, reward, init) -> float:

@@ -84,3 +84,52 @@ def test_policy_file_for_another_model_is_rejected(mdp, tmp_path):
     path.write_text(json.dumps({"format": "something"}), encoding="utf-8")
     with pytest.raises(ModelError, match="not a pmc_kit scheduler"):
         read_policy(str(path), mdp)
+
+
+def test_direction_follows_the_policy_query(mdp):
+    r = check(mdp, "F goal", maximize=False)
+    pol = FiniteMemoryPolicy(r.model_scheduler(), automaton=r.product.dra, query="Pmin")
+    v = verify_policy(mdp, "F goal", pol)
+    assert v.query == "Pmin" and v.optimum == pytest.approx(0.5)
+    assert v.value == pytest.approx(0.5) and v.how == "composed"
+    assert v.summary() == "policy 0.5000, Pmin 0.5000"
+    v = verify_policy(mdp, "F goal", pol, maximize=True)
+    assert v.query == "Pmax" and v.optimum == pytest.approx(0.9)
+    assert v.summary() == "policy 0.5000, Pmax 0.9000, 55.6%"
+
+
+def test_dtmc_has_one_probability():
+    m = SparseMDP.from_dict({0: {1: 0.25, 2: 0.75}, 1: {1: 1.0}, 2: {2: 1.0}},
+                            labels={"goal": [1]}, kind="dtmc")
+    v = verify_policy(m, "F goal", [0, 1, 2])
+    assert v.query == "P" and v.value == pytest.approx(0.25) == v.optimum
+    assert v.summary() == "policy 0.2500, P 0.2500, 100.0%"
+
+
+def test_pairs_refer_to_the_formulas_automaton_unless_dra_is_given(mdp):
+    from pmc_kit.automata import translate
+    d = translate("F goal")
+    q0 = int(d.delta[d.init, 0])            # state 0 is not a goal
+    table = {(0, q0): "risky"}
+    table.update({(s, q): "stay" for s in (1, 2, 3) for q in range(d.num_states)})
+    assert verify_policy(mdp, "F goal", table).value == pytest.approx(0.9)
+    # the same table read with the automaton of "F bad": its states mean something else
+    other = translate("F bad & F goal")
+    v = verify_policy(mdp, "F goal", {(s, q): "risky" if s == 0 else "stay"
+                                      for s in range(4) for q in range(other.num_states)},
+                      dra=other)
+    assert v.how == "composed" and v.value == pytest.approx(0.9)
+
+
+def test_python_policies_get_clear_errors(mdp):
+    from pmc_kit.errors import PolicyError
+    with pytest.raises(PolicyError, match="keys must all be"):
+        verify_policy(mdp, "F goal", {(0, 0): "safe", 1: "stay"})
+    with pytest.raises(PolicyError, match="memory state 7 .* but its memory automaton has"):
+        verify_policy(mdp, "F goal", {(0, 7): "safe"})
+    with pytest.raises(PolicyError, match="state index 9, out of range"):
+        verify_policy(mdp, "F goal", {9: "safe"})
+    with pytest.raises(PolicyError, match="picks action 'fly' in state 0"):
+        verify_policy(mdp, "F goal", lambda s, q: "fly")
+    with pytest.raises(PolicyError, match="cannot be a string"):
+        verify_policy(mdp, "F goal", "safe")
