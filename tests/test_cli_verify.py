@@ -212,6 +212,10 @@ BAD = {
                            "row 6: state index 100 is out of range (the model has 100 states)"),
     "bad hoa": (_set(memory__hoa="HOA: v1\nStates: two\n"),
                 "the policy's automaton (HOA) does not parse: line 2, column 9"),
+    "nondeterministic hoa": (_set(memory__hoa="HOA: v1\nStates: 1\nStart: 0\nAP: 1 \"A\"\n"
+                                          "Acceptance: 1 Inf(0)\n--BODY--\nState: 0 {0}\n"
+                                          "[t] 0\n[0] 0\n--END--\n"),
+                             "cannot be its memory: only deterministic"),
     "another model": (_set(model__states=101), "made for a model with 101 states"),
     "uncovered pair": (lambda doc: doc["rows"].pop(0),
                        "the policy has no action for the reachable state (x=4, y=1) with "

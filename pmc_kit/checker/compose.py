@@ -40,7 +40,7 @@ from .product import Product, build_product, state_letters
 from .reach import reach_prob
 
 __all__ = ["union_aps", "project_letters", "identical", "same_language", "ComposedAutomaton",
-           "compose_automata", "MemoryProduct", "memory_product", "policy_chain"]
+           "compose_automata", "MemoryProduct", "memory_product", "reached", "policy_chain"]
 
 #: Above this many (memory state, automaton state) pairs the composed automaton's
 #: visited set is a sorted array instead of a dense table.
@@ -222,19 +222,45 @@ def memory_product(model: SparseMDP, memory: DRA, dra: DRA, *,
     return MemoryProduct(prod, comp.memory[prod.orig_q], "composed")
 
 
+def reached(chain: SparseMDP) -> np.ndarray:
+    """``bool[N]``: the states of a DTMC reachable from its initial states."""
+    import scipy.sparse as sp
+    from scipy.sparse.csgraph import breadth_first_order
+
+    N = chain.num_states
+    init = np.asarray(chain.initial, np.int64)
+    rs = np.asarray(chain.row_start, np.int64)[np.asarray(chain.row_group_start, np.int64)]
+    indptr = np.append(rs, rs[-1] + init.size)
+    indices = np.concatenate([np.asarray(chain.col, np.int64), init])
+    G = sp.csr_matrix((np.ones(indices.size, np.int8), indices, indptr), shape=(N + 1, N + 1))
+    order = breadth_first_order(G, N, directed=True, return_predecessors=False)
+    out = np.zeros(N + 1, bool)
+    out[order] = True
+    return out[:N]
+
+
 def policy_chain(product: Product, model_choices: np.ndarray):
     """The DTMC of a policy on a product and the probability of acceptance.
 
-    ``model_choices[p]`` is the model choice taken in product state ``p``.  Returns
-    ``(choices, chain, values)``: the product choices (``int32[N]``), the induced DTMC
-    and the probability (``float64[N]``) of reaching an accepting bottom SCC, solved
-    exactly (one sparse linear solve).
+    ``model_choices[p]`` is the model choice taken in product state ``p`` (``-1``: none;
+    such states take their first choice and must not be reachable).  Returns
+    ``(choices, chain, values, uncovered)``: the product choices (``int32[N]``), the
+    induced DTMC, the probability (``float64[N]``) of reaching an accepting bottom SCC,
+    solved exactly (one sparse linear solve), and the product states without a choice
+    that the policy reaches (``int64[k]``, the result is valid only if empty).
     """
     rg_p = np.asarray(product.mdp.row_group_start, np.int64)
     rg = np.asarray(product.model.row_group_start, np.int64)
     s = product.orig_s
-    choices = (rg_p[:-1] + (np.asarray(model_choices, np.int64) - rg[s])).astype(np.int32)
+    mc = np.asarray(model_choices, np.int64)
+    local = np.where(mc >= 0, mc - rg[s], 0)
+    choices = (rg_p[:-1] + local).astype(np.int32)
     chain = induced_dtmc(product.mdp, choices)
+    uncovered = np.zeros(0, np.int64)
+    if (mc < 0).any():
+        uncovered = np.flatnonzero((mc < 0) & reached(chain))
+        if uncovered.size:
+            return choices, chain, None, uncovered
     acc, _, _ = accepting_components(replace(product, mdp=chain))
     res = reach_prob(chain, acc, method="linear", scheduler=False)
-    return choices, chain, res.values
+    return choices, chain, res.values, uncovered

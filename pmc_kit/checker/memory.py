@@ -31,7 +31,7 @@ from ..errors import PolicyError
 from ..explicit.mdp import SparseMDP
 
 __all__ = ["FiniteMemoryPolicy", "ChoiceTable", "trivial_memory", "resolve_actions",
-           "action_error", "policy_memory", "policy_chooser"]
+           "action_error", "policy_memory", "policy_chooser", "uncovered_error"]
 
 
 def trivial_memory() -> DRA:
@@ -291,17 +291,19 @@ def _table_from_sequence(model: SparseMDP, policy) -> ChoiceTable:
     return ChoiceTable(idx, np.zeros(idx.size, np.int64), choice, 1)
 
 
-def _missing(model: SparseMDP, prefix: str, s: int, m: int, memoryless: bool) -> PolicyError:
-    tail = "" if memoryless else f" with memory state {m}"
-    return PolicyError(f"{prefix}the policy has no action for the reachable state "
+def uncovered_error(model: SparseMDP, policy, s: int, m: int, num_memory: int) -> PolicyError:
+    """The error for a pair ``(s, m)`` the policy reaches but has no action for."""
+    tail = "" if num_memory == 1 else f" with memory state {m}"
+    return PolicyError(f"{_prefix(policy)}the policy has no action for the reachable state "
                        f"{model.state_name(s)}{tail}")
 
 
 def policy_chooser(model: SparseMDP, policy, num_memory: int
                    ) -> Callable[[np.ndarray, np.ndarray], np.ndarray]:
     """A function ``(s int[k], m int[k]) -> int64[k]``: the model choice the policy takes
-    in each pair (model state, memory state); it raises :class:`PolicyError` for a pair
-    the policy does not cover or an action the state does not have."""
+    in each pair (model state, memory state), ``-1`` for a pair it has no action for
+    (only an error if the policy reaches it, see :func:`uncovered_error`).  An action
+    the state does not have raises :class:`PolicyError`."""
     prefix = _prefix(policy)
     if isinstance(policy, str):
         raise PolicyError(f"a policy cannot be a string ({policy!r})")
@@ -319,13 +321,7 @@ def policy_chooser(model: SparseMDP, policy, num_memory: int
     memoryless = table.num_memory == 1
 
     def choose(s: np.ndarray, m: np.ndarray) -> np.ndarray:
-        mm = np.zeros_like(m) if memoryless else m
-        c = table.lookup(s, mm)
-        miss = np.flatnonzero(c < 0)
-        if miss.size:   # report the least (state, memory state) pair
-            j = int(miss[np.lexsort((mm[miss], s[miss]))[0]])
-            raise _missing(model, prefix, int(s[j]), int(mm[j]), memoryless)
-        return c
+        return table.lookup(s, np.zeros_like(m) if memoryless else m)
 
     return choose
 
@@ -336,17 +332,16 @@ def _callable_chooser(model: SparseMDP, policy, num_memory: int):
         m = np.asarray(m, np.int64)
         codes, inv = unique(s * num_memory + m, return_inverse=True)
         us, um = codes // num_memory, codes % num_memory
-        acts = []
-        for a, b in zip(us.tolist(), um.tolist()):
-            act = policy(a, b)
-            if act is None:
-                raise _missing(model, "", a, b, num_memory == 1)
-            acts.append(act)
-        choice, first_bad = resolve_actions(model, us, acts)
+        acts = [policy(a, b) for a, b in zip(us.tolist(), um.tolist())]
+        given = np.flatnonzero(np.fromiter((a is not None for a in acts), bool,
+                                           count=len(acts)))
+        choice = np.full(len(acts), -1, np.int64)
+        got, first_bad = resolve_actions(model, us[given], [acts[i] for i in given])
         if first_bad >= 0:
-            extra = "" if num_memory == 1 else f" (memory state {int(um[first_bad])})"
-            raise PolicyError(f"the policy {action_error(model, int(us[first_bad]), acts[first_bad])}"
-                              f"{extra}")
+            i = int(given[first_bad])
+            extra = "" if num_memory == 1 else f" (memory state {int(um[i])})"
+            raise PolicyError(f"the policy {action_error(model, int(us[i]), acts[i])}{extra}")
+        choice[given] = got
         return choice[inv]
 
     return choose

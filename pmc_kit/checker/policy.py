@@ -31,7 +31,8 @@ import numpy as np
 from ..errors import ModelError, PolicyError
 from ..explicit.mdp import SparseMDP
 from .compose import identical, memory_product, policy_chain
-from .memory import ChoiceTable, FiniteMemoryPolicy, policy_chooser, policy_memory
+from .memory import (ChoiceTable, FiniteMemoryPolicy, policy_chooser, policy_memory,
+                     uncovered_error)
 from .policy_file import read_policy, scheduler_rows, write_scheduler
 from .product import Product
 from .reach import bounded_reach
@@ -206,7 +207,12 @@ def verify_policy(model: SparseMDP, formula, policy, *, optimum: bool = True,
     prod = mp.product
     choose = policy_chooser(model, policy, memory.num_states)
     model_choice = choose(prod.orig_s.astype(np.int64), mp.memory_state.astype(np.int64))
-    choices, chain, values = policy_chain(prod, model_choice)
+    choices, chain, values, uncovered = policy_chain(prod, model_choice)
+    if uncovered.size:      # report the least (state, memory state) pair
+        ps, pm = prod.orig_s[uncovered], mp.memory_state[uncovered]
+        j = int(uncovered[np.lexsort((pm, ps))[0]])
+        raise uncovered_error(model, policy, int(prod.orig_s[j]), int(mp.memory_state[j]),
+                              memory.num_states)
     init = np.asarray(prod.mdp.initial)
     value = float(values[init].min())
     opt = None

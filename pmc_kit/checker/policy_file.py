@@ -40,7 +40,7 @@ import json
 
 import numpy as np
 
-from ..errors import PmcKitError, PolicyError
+from ..errors import HoaSyntaxError, PmcKitError, PolicyError
 from ..explicit.mdp import SparseMDP
 from .memory import ChoiceTable, FiniteMemoryPolicy, action_error, resolve_actions, trivial_memory
 from .product import Product
@@ -241,8 +241,11 @@ def _memory_automaton(path: str, meta: dict, uses_memory: bool):
             raise PolicyError(f"{path}: the memory automaton must be HOA text")
         try:
             aut = parse_hoa(hoa, kind="dra", keep_states=True)
-        except PmcKitError as e:
+        except HoaSyntaxError as e:
             raise PolicyError(f"{path}: the policy's automaton (HOA) does not parse: {e}") from None
+        except PmcKitError as e:
+            raise PolicyError(f"{path}: the policy's automaton (HOA) cannot be its memory: "
+                              f"{e}") from None
         return aut, None, aut.num_states
     formula = meta["formula"]
     if not isinstance(formula, str):

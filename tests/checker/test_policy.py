@@ -133,3 +133,20 @@ def test_python_policies_get_clear_errors(mdp):
         verify_policy(mdp, "F goal", lambda s, q: "fly")
     with pytest.raises(PolicyError, match="cannot be a string"):
         verify_policy(mdp, "F goal", "safe")
+
+
+def test_only_the_pairs_the_policy_reaches_need_actions(mdp, tmp_path):
+    # state 3 is reachable with "risky" only: a "safe" policy need not cover it
+    v = verify_policy(mdp, "F goal", {0: "safe", 1: "stay", 2: "stay"})
+    assert v.value == pytest.approx(0.5)
+    with pytest.raises(ModelError, match="no action for the reachable state 3"):
+        verify_policy(mdp, "F goal", {0: "risky", 1: "stay", 2: "stay"})
+    assert verify_policy(mdp, "F goal", ["safe", "stay", "stay", None]).value == pytest.approx(0.5)
+    r = check(mdp, "F goal", maximize=False)      # "safe"
+    path = tmp_path / "part.json"
+    write_scheduler(str(path), r.product, r.scheduler, formula="F goal", query="Pmin")
+    doc = json.loads(path.read_text())
+    doc["rows"] = [row for row in doc["rows"] if row["index"] != 3]
+    path.write_text(json.dumps(doc))
+    v = verify_policy(mdp, "F goal", read_policy(str(path), mdp))
+    assert v.value == pytest.approx(0.5) and v.query == "Pmin"
