@@ -163,9 +163,6 @@ class FiniteMemoryPolicy:
 
     Examples
     --------
-    >>> from pmc_kit.explicit import SparseMDP
-    >>> m = SparseMDP.from_dict({0: {"go": {1: 1.0}, "stay": {0: 1.0}}, 1: {"go": {1: 1.0}}},
-    ...                         labels={"a": [1]})
     >>> pol = FiniteMemoryPolicy.memoryless({0: "go", 1: "go"})
     >>> pol(0, 0), pol.automaton.num_states
     ('go', 1)
@@ -215,7 +212,9 @@ def policy_memory(policy, dra: DRA | None = None) -> DRA | None:
     """The memory automaton of a policy: its own, the one-state memory of a memoryless
     policy, else ``dra`` (``None``: the automaton of the formula it is verified against)."""
     if isinstance(policy, FiniteMemoryPolicy):
-        return policy.automaton if policy.automaton is not None else dra
+        if policy.automaton is not None:
+            return policy.automaton
+        policy = policy.table
     if isinstance(policy, ChoiceTable):
         return dra
     if isinstance(policy, Mapping):

@@ -100,20 +100,23 @@ class PolicyResult:
         return s
 
 
-def _formula_automaton_check(policy, A, phi, query) -> None:
-    """A file without an automaton is verified only with the automaton it was made with."""
+def _formula_automaton_check(policy, A, phi) -> bool:
+    """A file without an automaton is verified only with the automaton it was made with:
+    True if ``policy`` is such a file and ``A`` is that automaton, an error if it is not."""
     if not isinstance(policy, FiniteMemoryPolicy) or policy.automaton is not None \
             or policy.made_with_hoa is None:
-        return
+        return False
     from ..automata import parse_hoa
     made = parse_hoa(policy.made_with_hoa, kind="dra", keep_states=True)
     if not identical(made, A):
         src = f"{policy.source}: " if policy.source else ""
         raise PolicyError(f"{src}the file has no automaton, and its automaton states refer to "
-                          f"the automaton of {policy.formula!r} ({policy.query or 'Pmax'}), "
-                          f"not to the one of {str(phi)!r} ({query}); write the scheduler "
+                          f"the automaton it was made with (for {policy.formula!r}, "
+                          f"{policy.query or 'Pmax'}), not to the one of {str(phi)!r}; "
+                          f"write the scheduler "
                           f"again with pmckit check --scheduler to verify it against "
                           f"another formula")
+    return True
 
 
 def verify_policy(model: SparseMDP, formula, policy, *, optimum: bool = True,
@@ -199,10 +202,12 @@ def verify_policy(model: SparseMDP, formula, policy, *, optimum: bool = True,
         A = translate(phi)
     else:
         A = formula_dra
-    _formula_automaton_check(policy, A, phi, query)
-    memory = policy_memory(policy, dra)
-    if memory is None:
+    if _formula_automaton_check(policy, A, phi):
         memory = A
+    else:
+        memory = policy_memory(policy, dra)
+        if memory is None:
+            memory = A
     mp = memory_product(model, memory, A, labels=labels, shortcut=shortcut)
     prod = mp.product
     choose = policy_chooser(model, policy, memory.num_states)

@@ -150,3 +150,12 @@ def test_only_the_pairs_the_policy_reaches_need_actions(mdp, tmp_path):
     path.write_text(json.dumps(doc))
     v = verify_policy(mdp, "F goal", read_policy(str(path), mdp))
     assert v.value == pytest.approx(0.5) and v.query == "Pmin"
+
+
+@pytest.mark.parametrize("module", ["pmc_kit.checker.policy", "pmc_kit.checker.compose",
+                                    "pmc_kit.checker.memory"])
+def test_examples_in_the_docstrings_run(module):
+    import doctest
+    import importlib
+    res = doctest.testmod(importlib.import_module(module), optionflags=doctest.ELLIPSIS)
+    assert res.attempted > 0 and res.failed == 0
