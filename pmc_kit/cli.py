@@ -1,19 +1,24 @@
 """The ``pmckit`` command line.
 
 This is the only module that prints or exits.  Every user mistake arrives here as
-a :class:`~pmc_kit.errors.PmcKitError` and is printed as ``error: <message>``
-with exit code 2, without a traceback.
+a :class:`~pmc_kit.errors.PmcKitError`, or as one of click's usage errors (missing
+argument, bad option value, unknown option), and is printed as ``error: <message>``
+with exit code 2, without a traceback.  Warnings of pmc_kit (:class:`~pmc_kit.errors.
+PmcKitWarning`) are printed as ``warning: <message>``.  Progress lines go to stderr
+only when it is a terminal.
 """
 
 from __future__ import annotations
 
+import math
 import sys
+import warnings
 from typing import TYPE_CHECKING
 
 import click
 
 from . import __version__
-from .errors import PmcKitError
+from .errors import OptionError, OutputPathError, PmcKitError, PmcKitWarning
 
 if TYPE_CHECKING:  # pragma: no cover
     from .ltl import Formula
@@ -21,20 +26,143 @@ if TYPE_CHECKING:  # pragma: no cover
 __all__ = ["main"]
 
 
-class _Group(click.Group):
-    """A click group that turns pmc_kit errors into ``error: ...`` and exit code 2."""
+def _usage_message(e: click.ClickException) -> str:
+    """One of click's errors as ``error: ...`` (click's wording, our style), plus the
+    command's usage line when the problem is the shape of the command line."""
+    msg = e.format_message().strip().rstrip(".")
+    msg = msg[:1].lower() + msg[1:]
+    out = f"error: {msg}"
+    ctx = getattr(e, "ctx", None)
+    if ctx is None:
+        return out
+    if isinstance(e, getattr(click.exceptions, "NoSuchCommand", ())) and \
+            isinstance(ctx.command, click.Group) and not getattr(e, "possibilities", None):
+        out += "\ncommands: " + ", ".join(ctx.command.list_commands(ctx))
+    elif isinstance(e, (click.MissingParameter, click.NoSuchOption)) or type(e) is click.UsageError:
+        out += "\n" + ctx.get_usage().replace("Usage:", "usage:", 1)
+    return out
 
-    def invoke(self, ctx: click.Context):
+
+def _show_warning(message, category, filename, lineno, file=None, line=None, *, _orig):
+    if issubclass(category, PmcKitWarning):
+        click.echo(f"warning: {message}", err=True)
+    else:  # pragma: no cover - warnings of other libraries keep their format
+        _orig(message, category, filename, lineno, file, line)
+
+
+def _interactive() -> bool:
+    """Whether progress lines may be shown: stderr is a terminal."""
+    err = sys.stderr
+    try:
+        return bool(err is not None and err.isatty())
+    except (AttributeError, ValueError):
+        return False
+
+
+class _Group(click.Group):
+    """A click group that turns pmc_kit errors and click's usage errors into
+    ``error: ...`` and exit code 2, and pmc_kit warnings into ``warning: ...``."""
+
+    def main(self, args=None, prog_name=None, complete_var=None, standalone_mode=True, **extra):
+        if not standalone_mode:
+            return super().main(args, prog_name, complete_var, standalone_mode, **extra)
         try:
-            return super().invoke(ctx)
-        except PmcKitError as e:
-            click.echo(f"error: {e}", err=True)
+            rv = super().main(args, prog_name, complete_var, False, **extra)
+        except getattr(click.exceptions, "NoArgsIsHelpError", ()) as e:  # plain `pmckit`
+            e.show()
+            sys.exit(e.exit_code)
+        except click.ClickException as e:
+            click.echo(_usage_message(e), err=True)
             sys.exit(2)
-        except KeyboardInterrupt:
+        except click.Abort:
             click.echo("error: interrupted", err=True)
             sys.exit(130)
-        except BrokenPipeError:  # e.g. `pmckit ... | head`
-            sys.exit(0)
+        sys.exit(rv if isinstance(rv, int) else 0)
+
+    def invoke(self, ctx: click.Context):
+        with warnings.catch_warnings():
+            warnings.simplefilter("default", PmcKitWarning)
+            orig = warnings.showwarning
+            warnings.showwarning = lambda *a, **k: _show_warning(*a, **k, _orig=orig)
+            try:
+                return super().invoke(ctx)
+            except PmcKitError as e:
+                click.echo(f"error: {e}", err=True)
+                sys.exit(2)
+            except KeyboardInterrupt:
+                click.echo("error: interrupted", err=True)
+                sys.exit(130)
+            except BrokenPipeError:  # e.g. `pmckit ... | head`
+                sys.exit(0)
+
+
+# -- option types: values are checked while the command line is read ---------------
+class _Finite(click.FloatRange):
+    """A finite float (not nan or inf), optionally within a range."""
+
+    name = "number"
+
+    def convert(self, value, param, ctx):
+        v = click.FLOAT.convert(value, param, ctx)
+        if not math.isfinite(v):
+            self.fail(f"{value!r} is not a finite number", param, ctx)
+        return super().convert(v, param, ctx)
+
+
+class _CommaList(click.ParamType):
+    """A comma-separated list of distinct items: integers (``item=int``, at least
+    ``low``) or names from ``choices``."""
+
+    def __init__(self, *, choices=None, low=None):
+        self.choices, self.low = choices, low
+        self.name = "NAME,..." if choices else "INT,..."
+
+    def convert(self, value, param, ctx):
+        if isinstance(value, (list, tuple)):
+            return list(value)
+        items = [x.strip() for x in str(value).split(",")]
+        what = "names" if self.choices else "integers"
+        if not any(items):
+            self.fail(f"expected a comma-separated list of {what}, got {value!r}", param, ctx)
+        out = []
+        for x in items:
+            if not x:
+                self.fail(f"empty item in {value!r}", param, ctx)
+            if self.choices is not None:
+                if x not in self.choices:
+                    self.fail(f"{x!r} is not one of {', '.join(self.choices)}", param, ctx)
+                v = x
+            else:
+                try:
+                    v = int(x)
+                except ValueError:
+                    self.fail(f"{x!r} is not an integer (in {value!r})", param, ctx)
+                if self.low is not None and v < self.low:
+                    self.fail(f"{v} is smaller than {self.low}", param, ctx)
+            if v in out:
+                self.fail(f"{x!r} is given twice", param, ctx)
+            out.append(v)
+        return out
+
+
+class _Output(click.ParamType):
+    """An output file (or ``folder=True``: a folder), checked for writability before
+    the command runs; the file itself is written atomically at the end."""
+
+    def __init__(self, *, folder: bool = False):
+        self.folder = folder
+        self.name = "folder" if folder else "file"
+
+    def convert(self, value, param, ctx):
+        from ._io import check_output_dir, check_output_file
+        try:
+            (check_output_dir if self.folder else check_output_file)(value)
+        except OutputPathError as e:
+            self.fail(str(e), param, ctx)
+        return str(value)
+
+
+_POSITIVE = _Finite(min=0.0, min_open=True)
 
 
 @click.group(cls=_Group, context_settings={"help_option_names": ["-h", "--help"]})
@@ -84,11 +212,11 @@ def _parse_all(formula: str | None, file: str | None) -> list[tuple["Formula", s
     from .ltl import parse_ltl
 
     if (formula is None) == (file is None):
-        raise click.UsageError("give either a FORMULA or -F FILE")
+        raise OptionError("give either a FORMULA or -F FILE")
     if formula is not None:
         return [(parse_ltl(formula), formula)]
-    with open(file, encoding="utf-8") as fh:  # type: ignore[arg-type]
-        content = fh.read()
+    from ._io import read_text
+    content = read_text(file)  # type: ignore[arg-type]
     out = []
     for i, line in enumerate(content.splitlines(), 1):
         s = line.strip()
@@ -100,7 +228,7 @@ def _parse_all(formula: str | None, file: str | None) -> list[tuple["Formula", s
             raise LtlSyntaxError(e.reason, text=content, line=i + e.line - 1, column=e.column,
                                  source=file) from None
     if not out:
-        raise click.UsageError(f"{file} contains no formula")
+        raise OptionError(f"{file} contains no formula")
     return out
 
 
@@ -116,10 +244,11 @@ class _Progress:
         self.start = _time.monotonic()
         self.last = self.start
         self.shown = False
+        self.enabled = _interactive()
 
     def __call__(self, n: int) -> None:
         now = self._time.monotonic()
-        if now - self.start < 1.0 or now - self.last < 0.5:
+        if not self.enabled or now - self.start < 1.0 or now - self.last < 0.5:
             return
         self.last = now
         self.shown = True
@@ -140,11 +269,11 @@ class _Progress:
 @click.option("--stats", is_flag=True,
               help="Only a line of statistics per formula (states, pairs, edges, seconds).")
 @click.option("--json", "as_json", is_flag=True, help="With --stats: one JSON object per line.")
-@click.option("-o", "--output", type=click.Path(dir_okay=False, writable=True),
+@click.option("-o", "--output", type=_Output(),
               help="Write the output to FILE (atomically) instead of stdout.")
-@click.option("--max-states", type=int, default=None,
+@click.option("--max-states", type=click.IntRange(min=1), default=None,
               help="Stop with an error when an automaton grows beyond this many states.")
-@click.option("--time-limit", type=float, default=None, metavar="SECONDS",
+@click.option("--time-limit", type=_POSITIVE, default=None, metavar="SECONDS",
               help="Stop with an error when a translation takes longer.")
 def translate_cmd(formula, file, nba, dot, stats, as_json, output, max_states, time_limit):
     """Translate LTL to a deterministic Rabin automaton, printed in HOA v1 (as ltl2tgba does).
@@ -163,7 +292,7 @@ def translate_cmd(formula, file, nba, dot, stats, as_json, output, max_states, t
     from .errors import LimitExceeded
 
     if as_json and not stats:
-        raise click.UsageError("--json goes with --stats")
+        raise OptionError("--json goes with --stats")
     items = _parse_all(formula, file)
     chunks = []
     for f, text in items:
@@ -283,16 +412,17 @@ def _ap_labels(model, specs: tuple[str, ...]):
 @click.option("--min", "direction", flag_value="min", help="Pmin.")
 @click.option("--ap", "aps", multiple=True, metavar="NAME=EXPR",
               help="Define a proposition by a PRISM expression, e.g. --ap 'near=x<=2'.")
-@click.option("--precision", type=float, default=1e-10, show_default=True,
+@click.option("--precision", type=_POSITIVE, default=1e-10, show_default=True,
               help="Guaranteed absolute precision of the value (value iteration).")
 @click.option("--method", type=click.Choice(["topological", "optimistic", "interval", "policy"]),
               default="topological", show_default=True,
               help="Topological, optimistic or interval iteration (all sound, with a "
                    "guaranteed bound), or policy iteration (exact linear solves).")
-@click.option("--scheduler", "sched_file", type=click.Path(dir_okay=False, writable=True),
+@click.option("--scheduler", "sched_file", type=_Output(),
               help="Write an optimal scheduler to FILE (JSON, or CSV if FILE ends in .csv).")
 @click.option("--storm", is_flag=True, help="Cross-check the value with Storm (stormpy).")
-@click.option("--storm-timeout", type=float, default=300.0, show_default=True)
+@click.option("--storm-timeout", type=_POSITIVE, default=300.0, show_default=True,
+              metavar="SECONDS", help="Time limit of each Storm run.")
 @click.option("--json", "as_json", is_flag=True, help="One JSON object.")
 def check_cmd(model, formula, const, props_file, direction, aps, precision, method, sched_file,
               storm, storm_timeout, as_json):
@@ -384,11 +514,8 @@ def check_cmd(model, formula, const, props_file, direction, aps, precision, meth
     if sched_file:
         click.echo(f"scheduler:   written to {sched_file}")
     if st is not None:
-        if st["error"] and st["value"] is None:
-            click.echo(f"storm:       not available: {st['error']}")
-        else:
-            click.echo(f"storm:       {st['value']:.10g} (difference {st['difference']:.1e}, "
-                       f"{st['method']}, Storm's build+check {st['seconds']:.3f} s)")
+        from .checker.storm import describe
+        click.echo(f"storm:       {describe(st)}")
 
 
 def _check_properties(model, formula, props_file, const, aps, precision, method, sched_file,
@@ -396,8 +523,8 @@ def _check_properties(model, formula, props_file, const, aps, precision, method,
     """``pmckit check MODEL 'Pmax=? [...]'`` and ``pmckit check MODEL --props FILE``:
     PRISM properties, all checked on one build of the model."""
     import time as _time
-    from pathlib import Path
 
+    from ._io import read_text
     from .checker.ltl import check
     from .errors import ModelError
     from .prism import build_model, parse_prism, parse_properties, property_labels
@@ -406,10 +533,10 @@ def _check_properties(model, formula, props_file, const, aps, precision, method,
     t_start = _time.perf_counter()
     if not model.endswith((".prism", ".pm", ".nm", ".sm")):
         raise ModelError(f"{model}: PRISM properties need a PRISM model (.prism, .pm, .nm)")
-    prog = parse_prism(Path(model).read_text(encoding="utf-8"), source=model)
+    prog = parse_prism(read_text(model), source=model)
     model_consts, prop_consts = split_constants(prog, const)
     if props_file is not None:
-        text, source = Path(props_file).read_text(encoding="utf-8"), props_file
+        text, source = read_text(props_file), props_file
     else:
         text, source = formula, None
     # parse before building, so that a bad property fails fast
@@ -474,11 +601,8 @@ def _check_properties(model, formula, props_file, const, aps, precision, method,
             click.echo(f"{head}{spec.text}\n  {answer}  ({value})   [{row['seconds']:.3f} s]")
         st = row.get("storm")
         if st is not None:
-            if st["error"] and st["value"] is None:
-                click.echo(f"  storm: not available: {st['error']}")
-            else:
-                click.echo(f"  storm: {st['value']:.10g} (difference {st['difference']:.1e}, "
-                           f"{st['method']})")
+            from .checker.storm import describe
+            click.echo(f"  storm: {describe(st)}")
     if sched_file:
         click.echo(f"scheduler:   written to {sched_file}")
     click.echo(f"total:       {total:.3f} s")
@@ -489,7 +613,7 @@ def _check_properties(model, formula, props_file, const, aps, precision, method,
 @click.argument("formula")
 @click.argument("policy", type=click.Path(exists=True, dir_okay=False))
 @_CONST
-@click.option("--horizon", type=int, default=None,
+@click.option("--horizon", type=click.IntRange(min=0), default=None,
               help="Also the probability of reaching an accepting automaton state within H steps.")
 @click.option("--reward", "reward_name", default=None, metavar="NAME",
               help="Also the expected reward (PRISM reward structure NAME; \"\" for the "
@@ -523,8 +647,8 @@ def _reward_structure(path: str, model, const: str | None, name: str):
     """The reward structure ``name`` of the PRISM file ``path`` evaluated on ``model``."""
     from .errors import ModelError
     from .prism import build_rewards, parse_constants, parse_prism
-    with open(path, encoding="utf-8") as fh:
-        prog = parse_prism(fh.read(), source=path)
+    from ._io import read_text
+    prog = parse_prism(read_text(path), source=path)
     rewards = build_rewards(prog, model, parse_constants(const))
     if name not in rewards:
         known = ", ".join(repr(k) for k in rewards) or "none"
@@ -536,13 +660,13 @@ def _reward_structure(path: str, model, const: str | None, name: str):
 @_MODEL
 @click.argument("formula")
 @_CONST
-@click.option("--beta", type=float, default=1.0, show_default=True,
+@click.option("--beta", type=_Finite(min=0.0), default=1.0, show_default=True,
               help="Weight of the cycle's cost: minimise cost(prefix) + beta * cost(cycle).")
 @click.option("--support", type=click.Choice(["intended", "all"]), default="intended",
               show_default=True,
               help="Plan on each action's most likely successor, or on all its successors.")
 @click.option("--json", "as_json", is_flag=True, help="One JSON object.")
-@click.option("--dot", "dot_file", type=click.Path(dir_okay=False, writable=True),
+@click.option("--dot", "dot_file", type=_Output(),
               help="Also write the plan on the transition system as a DOT graph.")
 def plan_cmd(model, formula, const, beta, support, as_json, dot_file):
     """An optimal accepting run (prefix and cycle) for FORMULA, ignoring motion noise.
@@ -616,16 +740,18 @@ _LEARN_METHODS = ("diql", "dqn", "qlearning", "model-based")
 @click.argument("formula")
 @_CONST
 @click.option("--method", type=click.Choice(_LEARN_METHODS), default="diql", show_default=True)
-@click.option("--steps", type=int, default=100_000, show_default=True,
+@click.option("--steps", type=click.IntRange(min=1), default=100_000, show_default=True,
               help="Environment steps of training.")
-@click.option("--seed", type=int, default=0, show_default=True)
-@click.option("--p1", type=float, default=0.8, show_default=True,
-              help="Probability that the sensor reports a labelled region's true label.")
-@click.option("--eval-every", type=int, default=None,
+@click.option("--seed", type=click.IntRange(min=0), default=0, show_default=True)
+@click.option("--p1", type=_Finite(min=0.5, max=1.0, min_open=True), default=0.8,
+              show_default=True,
+              help="Probability that the sensor reports a labelled region's true label "
+                   "(in (1/2, 1]).")
+@click.option("--eval-every", type=click.IntRange(min=0), default=None,
               help="Verify the greedy policy every N steps (default: steps/20; 0: only at the end).")
-@click.option("--horizon", type=int, default=1000, show_default=True,
+@click.option("--horizon", type=click.IntRange(min=1), default=1000, show_default=True,
               help="Steps per episode (and the horizon of the verified episode success).")
-@click.option("-o", "--output", type=click.Path(dir_okay=False, writable=True),
+@click.option("-o", "--output", type=_Output(),
               help="Save the learned policy (JSON, readable by `pmckit verify`).")
 @click.option("--quiet", is_flag=True, help="No progress lines.")
 def learn_cmd(model, formula, const, method, steps, seed, p1, eval_every, horizon, output, quiet):
@@ -644,7 +770,7 @@ def learn_cmd(model, formula, const, method, steps, seed, p1, eval_every, horizo
     state_letters(m, phi.aps())
 
     def progress(step, row):
-        if not quiet:
+        if not quiet and _interactive():
             click.echo(f"step {step:>8}: " + ", ".join(
                 f"{k} {v:.4f}" if isinstance(v, float) else f"{k} {v}" for k, v in row.items()
                 if k != "step"), err=True)
@@ -660,20 +786,22 @@ def learn_cmd(model, formula, const, method, steps, seed, p1, eval_every, horizo
 @click.argument("config", type=click.Path(exists=True, dir_okay=False))
 @click.option("--backend", type=click.Choice(["process", "serial", "ray"]), default="process",
               show_default=True, help="Run methods x seeds in parallel processes, serially, or on Ray.")
-@click.option("--workers", type=int, default=None, help="Parallel workers (default: CPU count).")
-@click.option("-o", "--out", "out_dir", type=click.Path(file_okay=False), default="results",
+@click.option("--workers", type=click.IntRange(min=1), default=None,
+              help="Parallel workers (default: CPU count).")
+@click.option("-o", "--out", "out_dir", type=_Output(folder=True), default="results",
               show_default=True, help="Folder for CSV/JSON results and PNG plots.")
-@click.option("--methods", default=None, help="Comma-separated subset of the config's methods.")
-@click.option("--seeds", default=None, help="Comma-separated seeds (overrides the config).")
-@click.option("--steps", type=int, default=None, help="Training steps (overrides the config).")
+@click.option("--methods", type=_CommaList(choices=_LEARN_METHODS), default=None,
+              help="Comma-separated methods (overrides the config's).")
+@click.option("--seeds", type=_CommaList(low=0), default=None,
+              help="Comma-separated seeds (overrides the config).")
+@click.option("--steps", type=click.IntRange(min=1), default=None,
+              help="Training steps (overrides the config).")
 def experiment_cmd(config, backend, workers, out_dir, methods, seeds, steps):
     """Run the methods x seeds of a TOML CONFIG; write results and learning-curve plots."""
     from .rl.experiment import run_experiment
 
-    ms = [x.strip() for x in methods.split(",") if x.strip()] if methods else None
-    ss = [int(x) for x in seeds.split(",") if x.strip()] if seeds else None
     summary = run_experiment(config, backend=backend, workers=workers, out_dir=out_dir,
-                             progress=True, methods=ms, seeds=ss, steps=steps)
+                             progress=_interactive(), methods=methods, seeds=seeds, steps=steps)
     click.echo(f"results in {summary.get('out', out_dir)}")
 
 

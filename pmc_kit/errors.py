@@ -8,6 +8,10 @@ prints ``error: <message>`` and exits with code 2; anything else is a bug.
 Errors that point into a text (formulas, PRISM files, HOA files) derive from
 :class:`SourceError`, which carries the line, the column and a two-line context:
 the offending input line and a caret under the spot.
+
+Warnings about inputs that are accepted but probably not meant (a DTMC whose
+commands overlap, ...) are issued through :mod:`warnings` with a subclass of
+:class:`PmcKitWarning`; the command line prints them as ``warning: <message>``.
 """
 
 from __future__ import annotations
@@ -22,6 +26,14 @@ __all__ = [
     "UnsupportedError",
     "LimitExceeded",
     "CrossCheckMismatch",
+    "UnsupportedPropertyError",
+    "InputFileError",
+    "OutputPathError",
+    "OptionError",
+    "ConfigError",
+    "MissingDependencyError",
+    "PmcKitWarning",
+    "ModelWarning",
 ]
 
 
@@ -79,6 +91,9 @@ class SourceError(PmcKitError, ValueError):
         where = f"{source}: " if source else ""
         super().__init__(f"{where}line {line}, column {column}: {reason}\n{self.context}")
 
+    def __reduce__(self):  # picklable across processes (keyword-only arguments)
+        return _rebuild, (type(self), str(self), dict(self.__dict__))
+
 
 class LtlSyntaxError(SourceError):
     """A malformed LTL formula."""
@@ -106,3 +121,76 @@ class LimitExceeded(PmcKitError):
 
 class CrossCheckMismatch(PmcKitError):
     """pmc_kit and a reference tool disagree beyond the stated precision."""
+
+
+class UnsupportedPropertyError(UnsupportedError, SourceError):
+    """A well-formed PRISM property that pmc_kit does not check (rewards, steady
+    state, filters, nested P, ...), with the position of the offending part."""
+
+
+class InputFileError(PmcKitError, ValueError):
+    """An input file that cannot be read as text: missing, a folder, unreadable, or
+    not UTF-8 (then ``offset`` is the byte offset of the first bad byte).
+
+    Attributes
+    ----------
+    path : str
+    offset : int or None
+    """
+
+    def __init__(self, message: str, *, path: str, offset: int | None = None):
+        super().__init__(message)
+        self.path = path
+        self.offset = offset
+
+    def __reduce__(self):  # picklable across processes (keyword-only arguments)
+        return _rebuild, (type(self), str(self), {"path": self.path, "offset": self.offset})
+
+
+class OutputPathError(PmcKitError, ValueError):
+    """An output path that cannot be written: its folder is missing or not writable,
+    or the path is a folder."""
+
+
+class OptionError(PmcKitError, ValueError):
+    """A bad command-line option or argument, or a bad combination of them."""
+
+
+class ConfigError(PmcKitError, ValueError):
+    """A bad experiment configuration (unknown or missing keys, wrong types, ...)."""
+
+
+class MissingDependencyError(PmcKitError, ImportError):
+    """An optional dependency is not installed; the message names the extra to install.
+
+    Attributes
+    ----------
+    package : str
+        The missing package (``"torch"``).
+    extra : str
+        The pmc_kit extra that installs it (``"rl"``).
+    """
+
+    def __init__(self, feature: str, package: str, extra: str):
+        super().__init__(f"{feature} needs {package}: pip install 'pmc_kit[{extra}]'")
+        self.feature, self.package, self.extra = feature, package, extra
+
+    def __reduce__(self):
+        return type(self), (self.feature, self.package, self.extra)
+
+
+def _rebuild(cls, message, attrs):
+    e = cls.__new__(cls)
+    Exception.__init__(e, message)
+    e.__dict__.update(attrs)
+    return e
+
+
+class PmcKitWarning(UserWarning):
+    """Root of the warnings pmc_kit issues about accepted but suspicious inputs."""
+
+
+class ModelWarning(PmcKitWarning):
+    """A model that is built as PRISM builds it, but probably not as meant (for
+    example a DTMC whose commands overlap: several are enabled in one state and
+    PRISM merges them uniformly)."""

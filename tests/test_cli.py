@@ -31,7 +31,7 @@ def test_formats_and_rewrites():
     assert run("ltl", "--format", "prism", "F(A & F T)").output == 'F ("A" & (F "T"))\n'
     assert run("ltl", "--format", "latex", "G a").output == "\\Box \\mathit{a}\n"
     bad = run("ltl", "--format", "dot", "a")
-    assert bad.exit_code == 2 and "Invalid value" in bad.output
+    assert bad.exit_code == 2 and bad.output.startswith("error: invalid value for '--format'")
 
 
 def test_file_of_formulas(tmp_path):

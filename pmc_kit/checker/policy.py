@@ -278,7 +278,8 @@ def write_scheduler(path: str, product: Product, choices: np.ndarray, *, formula
 
 def read_policy(path: str, model: SparseMDP) -> FiniteMemoryPolicy:
     """Read a scheduler/policy file (JSON written by :func:`write_scheduler` or CSV)."""
-    text = open(path, encoding="utf-8").read()
+    from .._io import read_text
+    text = read_text(path)
     rows: list[dict]
     hoa = formula = None
     if str(path).endswith(".csv"):

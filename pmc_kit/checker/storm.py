@@ -12,6 +12,15 @@ initial are rejected.  :func:`cross_check` then falls back to checking the
 format with the accepting end components labelled ``acc``, is checked for
 ``Pmax=? [F "acc"]``.  That still cross-checks the numerics and the scheduler-free
 value, though not our end-component analysis.
+
+Storm's default engine (value iteration) is precise to a relative 1e-6 only, so a
+small difference may be Storm's.  When our value and the default engine's differ by
+more than :data:`AGREE`, :func:`cross_check` runs Storm again in exact mode
+(rational arithmetic: ``build_model[Rational]`` (``build_sparse_exact_model`` in older
+stormpy) and ``model_checking``, in a subprocess with the same timeout) and reports
+the difference against the exact value; only a disagreement with the exact value
+beyond our stated precision is a mismatch.  Without an exact answer (timeout), a
+mismatch is a difference beyond Storm's stated precision plus ours.
 """
 
 from __future__ import annotations
@@ -28,9 +37,14 @@ from dataclasses import dataclass, field
 import numpy as np
 
 __all__ = ["have_stormpy", "StormAnswer", "storm_check_prism", "storm_check_explicit",
-           "cross_check", "write_explicit"]
+           "storm_check_drn", "cross_check", "write_explicit", "write_drn", "describe",
+           "AGREE", "STORM_RELATIVE_PRECISION"]
 
 DEFAULT_TIMEOUT = 300.0
+#: values closer than this agree without a second, exact run of Storm
+AGREE = 1e-9
+#: the relative precision of Storm's default engine (its value iteration stops there)
+STORM_RELATIVE_PRECISION = 1e-6
 
 _CHILD = r"""
 import json, sys, time
@@ -46,7 +60,16 @@ try:
         props = stormpy.parse_properties(";".join(job["properties"]), prog)
         if job.get("constants"):
             prog, props = stormpy.instantiate_constants(prog, job["constants"], props)
-        model = stormpy.build_model(prog, props)
+        if job.get("exact"):
+            build = getattr(stormpy, "build_sparse_exact_model", None)
+            if build is None:
+                build = stormpy.build_model[stormpy.Rational]
+            model = build(prog, props)
+        else:
+            model = stormpy.build_model(prog, props)
+    elif job["kind"] == "drn":
+        model = stormpy.build_model_from_drn[stormpy.Rational](job["drn"])
+        props = stormpy.parse_properties(";".join(job["properties"]))
     else:
         model = stormpy.build_model_from_explicit(job["tra"], job["lab"])
         props = stormpy.parse_properties(";".join(job["properties"]))
@@ -124,10 +147,17 @@ def _run(job: dict, timeout: float) -> StormAnswer:
 
 
 def storm_check_prism(path: str, properties: list[str], constants: str | None = None, *,
-                      timeout: float = DEFAULT_TIMEOUT) -> StormAnswer:
-    """Build a PRISM file in Storm and check properties (strings in PRISM syntax)."""
+                      timeout: float = DEFAULT_TIMEOUT, exact: bool = False) -> StormAnswer:
+    """Build a PRISM file in Storm and check properties (strings in PRISM syntax);
+    ``exact=True`` uses Storm's exact mode (rational arithmetic)."""
     return _run({"kind": "prism", "path": os.fspath(path), "properties": list(properties),
-                 "constants": constants or ""}, timeout)
+                 "constants": constants or "", "exact": bool(exact)}, timeout)
+
+
+def storm_check_drn(drn: str, properties: list[str], *,
+                    timeout: float = DEFAULT_TIMEOUT) -> StormAnswer:
+    """Check properties in exact mode on a model in Storm's DRN format (path)."""
+    return _run({"kind": "drn", "drn": os.fspath(drn), "properties": list(properties)}, timeout)
 
 
 def storm_check_explicit(tra: str, lab: str, properties: list[str], *,
@@ -172,6 +202,79 @@ def write_explicit(mdp, labels: dict[str, np.ndarray], tra: str, lab: str) -> No
                 fh.write(f"{s} {' '.join(ls)}\n")
 
 
+def write_drn(mdp, labels: dict[str, np.ndarray], path: str) -> None:
+    """Write a SparseMDP in Storm's DRN format with the given labels (for exact mode:
+    Storm reads each probability's decimal text as a rational)."""
+    n = mdp.num_states
+    init = np.zeros(n, bool)
+    init[np.asarray(mdp.initial)] = True
+    all_labels = {"init": init, **labels}
+    per_state: list[list[str]] = [[] for _ in range(n)]
+    for name, mask in all_labels.items():
+        for s in np.flatnonzero(mask).tolist():
+            per_state[s].append(name)
+    rg, rs = mdp.row_group_start.tolist(), mdp.row_start.tolist()
+    col, prob = mdp.col.tolist(), mdp.prob.tolist()
+    out = [f"@type: {mdp.kind.upper()}", "@parameters", "", "@reward_models", "",
+           "@nr_states", str(n), "@nr_choices", str(mdp.num_choices), "@model"]
+    for s in range(n):
+        out.append(f"state {s}" + "".join(f" {x}" for x in per_state[s]))
+        for k, c in enumerate(range(rg[s], rg[s + 1])):
+            out.append(f"\taction {k}")
+            out.extend(f"\t\t{col[e]} : {prob[e]!r}" for e in range(rs[c], rs[c + 1]))
+    with open(path, "w", encoding="ascii") as fh:
+        fh.write("\n".join(out) + "\n")
+
+
+def _settle(out: dict, result, exact_run) -> dict:
+    """Compare our value with Storm's (``out``, from the default engine); re-run Storm in
+    exact mode (``exact_run()``, giving values at the initial states or an error) when
+    they differ by more than :data:`AGREE`, and decide whether they disagree."""
+    ours_lo = result.value
+    ours_hi = getattr(result, "value_max", ours_lo)
+    out["difference"] = max(abs(out["value"] - ours_lo), abs(out["value_max"] - ours_hi))
+    out["mode"] = "default"
+    if out["difference"] > AGREE:
+        vals, err, secs = exact_run()
+        if err is None and vals:
+            out.update({"value_default": out["value"], "value": min(vals),
+                        "value_max": max(vals), "mode": "exact", "seconds_exact": secs,
+                        "difference": max(abs(min(vals) - ours_lo), abs(max(vals) - ours_hi))})
+        else:
+            out["exact_error"] = err or "Storm returned no value"
+    ours_tol = max(float(getattr(result, "bound", 0.0) or 0.0), AGREE)
+    if out["mode"] == "exact":
+        out["mismatch"] = out["difference"] > ours_tol
+    else:
+        scale = max(abs(out["value_max"]), abs(ours_hi))
+        out["mismatch"] = out["difference"] > ours_tol + STORM_RELATIVE_PRECISION * scale
+    return out
+
+
+def _values(ans: StormAnswer, complement: bool = False):
+    """(values at the initial states, error, seconds) of a Storm answer."""
+    if ans.error is not None or not ans.values:
+        return None, ans.error or "Storm returned no value", ans.seconds
+    vals = [float(v) for v in ans.values[0]]
+    return ([1.0 - v for v in vals] if complement else vals), None, ans.seconds
+
+
+def describe(st: dict) -> str:
+    """One line for the result of :func:`cross_check`: Storm's value, the mode compared
+    (exact or default engine), the difference, and whether it is a mismatch."""
+    if st.get("value") is None:
+        return f"not available: {st.get('error')}"
+    if st.get("mode") == "exact":
+        mode = f"exact mode (default engine: {st['value_default']:.10g})"
+    else:
+        mode = "default engine" + (f"; exact mode failed: {st['exact_error']}"
+                                   if st.get("exact_error") else "")
+    flag = ", MISMATCH" if st.get("mismatch") else ""
+    secs = f", Storm's build+check {st['seconds']:.3f} s" if st.get("seconds") is not None else ""
+    return (f"{st['value']:.10g} (difference {st['difference']:.1e}{flag}, {st['method']}, "
+            f"{mode}{secs})")
+
+
 def cross_check(result, *, prism_path: str | None = None, constants: str | None = None,
                 prop: str | None = None, timeout: float = DEFAULT_TIMEOUT) -> dict:
     """Storm's value for the same question as a :class:`~pmc_kit.checker.ltl.CheckResult`.
@@ -180,7 +283,9 @@ def cross_check(result, *, prism_path: str | None = None, constants: str | None 
     checks the PRISM file itself; if that fails in Storm's LTL path, or when there is
     no PRISM file, the product's reachability is checked instead.  Returns a dict with
     ``value``, ``difference``, ``seconds``, ``method`` (``"ltl"`` or
-    ``"product-reachability"``) and ``error`` (None on success).
+    ``"product-reachability"``), ``mode`` (``"exact"`` when Storm was re-run in exact
+    mode to settle a difference, then ``value_default`` is the default engine's value;
+    else ``"default"``), ``mismatch`` and ``error`` (None on success).
     """
     ours = result.value
     first_error = None
@@ -189,26 +294,35 @@ def cross_check(result, *, prism_path: str | None = None, constants: str | None 
         if ans.error is None and ans.values:
             vals = [float(v) for v in ans.values[0]]
             v = min(vals)
-            return {"value": v, "value_max": max(vals), "difference": abs(v - ours),
-                    "seconds": ans.seconds, "method": "ltl", "error": None}
+            out = {"value": v, "value_max": max(vals), "difference": abs(v - ours),
+                   "seconds": ans.seconds, "method": "ltl", "error": None}
+            return _settle(out, result, lambda: _values(storm_check_prism(
+                prism_path, [prop], constants, timeout=timeout, exact=True)))
         first_error = ans.error
         if ans.error and "not installed" in ans.error:
             return {"value": None, "difference": None, "seconds": None, "method": None,
                     "error": ans.error}
     prod = result.product
+    query = ['Pmax=? [F "acc"]']
     with tempfile.TemporaryDirectory(prefix="pmckit-storm-") as d:
         tra, lab = os.path.join(d, "product.tra"), os.path.join(d, "product.lab")
         write_explicit(prod.mdp, {"acc": result.accepting}, tra, lab)
-        ans = storm_check_explicit(tra, lab, ['Pmax=? [F "acc"]'], timeout=timeout)
-    if ans.error is not None or not ans.values:
-        err = ans.error or "Storm returned no value"
-        if first_error:
-            err = f"{first_error}; product check: {err}"
-        return {"value": None, "difference": None, "seconds": None, "method": None, "error": err}
-    vals = [float(v) for v in ans.values[0]]
-    if not result.maximize:
-        vals = [1.0 - v for v in vals]
-    v = min(vals)
-    return {"value": v, "value_max": max(vals), "difference": abs(v - ours),
-            "seconds": ans.seconds, "method": "product-reachability", "error": None,
-            "ltl_error": first_error}
+        ans = storm_check_explicit(tra, lab, query, timeout=timeout)
+        vals, err, secs = _values(ans, complement=not result.maximize)
+        if err is not None:
+            if first_error:
+                err = f"{first_error}; product check: {err}"
+            return {"value": None, "difference": None, "seconds": None, "method": None,
+                    "error": err}
+
+        def exact_run():
+            drn = os.path.join(d, "product.drn")
+            write_drn(prod.mdp, {"acc": result.accepting}, drn)
+            return _values(storm_check_drn(drn, query, timeout=timeout),
+                           complement=not result.maximize)
+
+        v = min(vals)
+        out = {"value": v, "value_max": max(vals), "difference": abs(v - ours),
+               "seconds": secs, "method": "product-reachability", "error": None,
+               "ltl_error": first_error}
+        return _settle(out, result, exact_run)

@@ -51,9 +51,9 @@ def parse_constants(spec: str | Mapping[str, object] | None) -> dict[str, object
 def load_prism(path: str | Path, constants: str | Mapping[str, object] | None = None, *,
                fix_deadlocks: bool = True) -> SparseMDP:
     """Read, parse and build a PRISM file. ``constants`` as a dict or ``"N=10,p=0.3"``."""
+    from .._io import read_text
     path = Path(path)
-    text = path.read_text(encoding="utf-8")
-    prog = parse_prism(text, source=str(path))
+    prog = parse_prism(read_text(path), source=str(path))
     return build_model(prog, parse_constants(constants), fix_deadlocks=fix_deadlocks)
 
 

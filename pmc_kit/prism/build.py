@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import logging
 import time
+import warnings
 from dataclasses import dataclass, field
 from typing import Mapping
 
@@ -35,7 +36,7 @@ import numpy as np
 import numpy.ma  # noqa: F401
 
 from .._arrays import unique
-from ..errors import LimitExceeded, ModelError, PrismSyntaxError, UnsupportedError
+from ..errors import LimitExceeded, ModelError, ModelWarning, PrismSyntaxError, UnsupportedError
 from ..explicit.mdp import SparseMDP
 from . import ast as A
 from .expressions import Compiled, Scope, compile_expr, evaluate
@@ -660,8 +661,10 @@ class _Builder:
         rank[order] = np.arange(len(order))
         ch_pos, ch_act = ch_pos[order], ch_act[order]
         ent_choice = rank[ent_choice]
+        multi = None
         if self.kind == "dtmc":  # several enabled choices: uniform mixture
             nch = np.bincount(ch_pos, minlength=k)
+            multi = nch > 1
             ent_prob = ent_prob / nch[ch_pos[ent_choice]]
             sel = (nch == 1)[ch_pos]
             act = np.zeros(k, dtype=np.int64)
@@ -684,11 +687,12 @@ class _Builder:
         if len(ep):  # normalise (sums are within SUM_TOL of 1 already)
             sums = np.add.reduceat(ep, np.concatenate([[0], np.cumsum(per_choice)[:-1]]))
             ep = ep / np.repeat(sums, per_choice)
-        return cps, ch_act, per_choice, et, ep, dead
+        return cps, ch_act, per_choice, et, ep, dead, multi
 
     def _run_layered(self, init_codes, allow_switch: bool):
         """Breadth-first exploration, one frontier at a time. New states get
         indices in the order in which the sorted entries first reach them."""
+        self._overlap, self._overlaps = None, 0
         table = _DirectTable(self.space) if self.space <= DIRECT_TABLE_MAX else _HashTable()
         table.get_or_add(init_codes)
         frontier = init_codes
@@ -705,7 +709,9 @@ class _Builder:
             S = self.decode(frontier)
             layers_S.append(S)
             out = self._expand(S, frontier)
-            cps, ch_act, per_choice, ecode, ep, dead = self._finish(S, frontier, out)
+            cps, ch_act, per_choice, ecode, ep, dead, multi = self._finish(S, frontier, out)
+            if multi is not None and multi.any():
+                self._note_overlap(frontier[multi], first=self._overlap is None)
             if dead.size:
                 deadlock_idx.append(dead + n_done)
             ucodes, first, inv = unique(ecode, return_index=True, return_inverse=True)
@@ -751,7 +757,9 @@ class _Builder:
         same model as :meth:`_run_layered`.  Returns None if a reachable state
         has an error (the layered run then reports it)."""
         space = self.space
+        self._overlap, self._overlaps = None, 0
         rg_c, rs_c, col_c, prob_c, act_c, inval_c, dead_c = [], [], [], [], [], [], []
+        multi_c = []
         for lo in range(0, space, FULL_CHUNK):
             codes = np.arange(lo, min(space, lo + FULL_CHUNK), dtype=np.int64)
             S = self.decode(codes)
@@ -759,7 +767,8 @@ class _Builder:
             try:
                 with np.errstate(all="ignore"):
                     out = self._expand(S, codes, invalid)
-                    cps, ch_act, per_choice, ecode, ep, dead = self._finish(S, codes, out, strict=False)
+                    cps, ch_act, per_choice, ecode, ep, dead, multi = self._finish(
+                        S, codes, out, strict=False)
             except (ValueError, ArithmeticError):
                 # something unreachable may be ill-defined; let the layered search decide
                 return None
@@ -772,6 +781,8 @@ class _Builder:
             act_c.append(ch_act.astype(np.int32))
             inval_c.append(invalid)
             dead_c.append(dm)
+            if multi is not None:
+                multi_c.append(multi)
         rg_s = np.zeros(space + 1, dtype=np.int64)
         np.cumsum(np.concatenate(rg_c), out=rg_s[1:])
         del rg_c
@@ -845,6 +856,10 @@ class _Builder:
         order = np.concatenate(order)
         if invalid[order].any() or (not self.fix_deadlocks and dead_s[order].any()):
             return None
+        if multi_c:
+            multi_r = np.concatenate(multi_c)[order]
+            if multi_r.any():
+                self._note_overlap(order[multi_r], first=True)
         n = len(order)
         index_of = np.full(space, -1, dtype=np.int32)
         index_of[order] = np.arange(n, dtype=np.int32)
@@ -875,7 +890,26 @@ class _Builder:
         S_all = self.decode(order)
         return rg, rs, col, prob, ca, S_all, dead_s[order]
 
+    def _note_overlap(self, codes: np.ndarray, first: bool) -> None:
+        """Count reachable DTMC states with several enabled choices; keep the first."""
+        if first:
+            self._overlap = int(codes[0])
+        self._overlaps += len(codes)
+
+    def _warn_overlap(self) -> None:
+        """One :class:`ModelWarning` for a DTMC whose commands overlap (see
+        :func:`~pmc_kit.prism.overlap.overlap_message`)."""
+        from .overlap import overlap_message
+        code = np.array([self._overlap], dtype=np.int64)
+        S = self.decode(code)
+        ch_pos, ch_gen, ch_key = self._expand(S, code)[:3]
+        msg = overlap_message(self.groups, self.action_names, self.mod_names, ch_gen, ch_key,
+                              self.state_name(S, 0), self._overlaps - 1, self.p.source)
+        warnings.warn(ModelWarning(msg), stacklevel=4)
+
     def _assemble(self, res, n_init: int, t0: float) -> BuildResult:
+        if self.kind == "dtmc" and self._overlap is not None:
+            self._warn_overlap()
         rg, rs, col, prob, ca, S_all, dl = res
         n = len(rg) - 1
         labels = {}

@@ -10,7 +10,7 @@ from pathlib import Path
 from lark import Lark, Token, Transformer, v_args
 from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, UnexpectedToken, VisitError
 
-from ..errors import PmcKitError, PrismSyntaxError, SourceError, UnsupportedError
+from ..errors import PmcKitError, PrismSyntaxError, SourceError, UnsupportedPropertyError
 from ..ltl._lark_cache import lark_cache, paused_gc
 from . import ast as A
 
@@ -523,11 +523,6 @@ class RawProperty:
     text: str                # the property's own text (without the name)
     line: int = 0
     column: int = 0
-
-
-class UnsupportedPropertyError(UnsupportedError, SourceError):
-    """A well-formed PRISM property that pmc_kit does not check (rewards, steady
-    state, filters, nested P, ...), with the position of the offending part."""
 
 
 class _LocatedUnsupported(Exception):

@@ -33,6 +33,11 @@ the current state behaves like that state's first choice; ``info["action_mask"]`
 says which actions are enabled, and all agents of :mod:`pmc_kit.rl` only pick
 enabled actions.  ``info`` also carries ``s``, ``q`` and ``x = s * Q + q`` (the
 tabular index, which agents use to look encodings up without copying).
+
+``ProductEnv`` is a ``gymnasium.Env`` when gymnasium is installed (the ``rl``
+extra); without it, it is a plain class with the same methods and the same random
+streams (``np_random`` seeded as gymnasium seeds it), and no ``observation_space``
+or ``action_space``, which pmc_kit's agents do not use.
 """
 
 from __future__ import annotations
@@ -41,8 +46,6 @@ from dataclasses import dataclass
 from typing import Literal
 
 import numpy as np
-import gymnasium as gym
-from gymnasium import spaces
 from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import connected_components
 
@@ -50,7 +53,41 @@ from ..checker.product import state_letters
 from ..errors import ModelError
 from ..explicit.mdp import SparseMDP
 
+try:  # optional: the agents of pmc_kit need only the methods below
+    import gymnasium as _gym
+    from gymnasium import spaces as _spaces
+except ImportError:
+    _gym = _spaces = None
+
 __all__ = ["RewardConfig", "ProductEnv", "dra_state_kinds", "Encoding"]
+
+
+def _seeded(seed) -> np.random.Generator:
+    """A generator seeded as ``gymnasium.utils.seeding.np_random`` seeds it."""
+    return np.random.Generator(np.random.PCG64(np.random.SeedSequence(seed)))
+
+
+class _PlainEnv:
+    """What ProductEnv uses of ``gymnasium.Env``, when gymnasium is not installed."""
+
+    _np_random: np.random.Generator | None = None
+
+    @property
+    def np_random(self) -> np.random.Generator:
+        if self._np_random is None:
+            self._np_random = _seeded(None)
+        return self._np_random
+
+    @np_random.setter
+    def np_random(self, rng: np.random.Generator) -> None:
+        self._np_random = rng
+
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        if seed is not None:
+            self._np_random = _seeded(seed)
+
+
+_EnvBase = _gym.Env if _gym is not None else _PlainEnv
 
 Encoding = Literal["onehot", "coords"]
 
@@ -135,7 +172,7 @@ def _action_table(model: SparseMDP) -> tuple[tuple[str, ...], np.ndarray]:
     return names, table
 
 
-class ProductEnv(gym.Env):
+class ProductEnv(_EnvBase):
     """The product ``M x R_phi`` as a Gymnasium environment (see the module docstring).
 
     Parameters
@@ -191,8 +228,10 @@ class ProductEnv(gym.Env):
         self.q_reward = r
         self.q_terminal = self.rejecting | (self.accepting if rc.terminate_on_accept else False)
         self.table = self._encoding_table()
-        self.observation_space = spaces.Box(0.0, 1.0, shape=(self.table.shape[1],), dtype=np.float32)
-        self.action_space = spaces.Discrete(self.num_actions)
+        if _spaces is not None:
+            self.observation_space = _spaces.Box(0.0, 1.0, shape=(self.table.shape[1],),
+                                                 dtype=np.float32)
+            self.action_space = _spaces.Discrete(self.num_actions)
         self.start_state = int(model.initial[0])
         self._s = self.start_state
         self._q = int(self.delta[dra.init, self.letters[self._s]])

@@ -34,7 +34,9 @@ runs every (method, seed) in parallel processes and writes to ``out_dir/name/``:
   band over seeds vs env steps, optimum dashed) and ``policy_<method>.png``
   (policy maps per automaton state of the first seed, grid models only).
 
-All files are written atomically.
+All files are written atomically.  The config is validated completely
+(:mod:`pmc_kit.rl.config`) before any folder is created, and folders created for a
+run that then fails are removed again if they are empty.
 """
 
 from __future__ import annotations
@@ -45,42 +47,22 @@ import json
 import os
 import sys
 import time
-import tomllib
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
-from dataclasses import dataclass, field, fields
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
-from .._io import atomic_write
-from ..errors import PmcKitError
-from . import diql, dqn, model_based, qlearning
+from .._io import atomic_write, check_output_file
+from ..errors import OptionError
 from .common import TrainResult, translate_formula
+from .config import METRICS, check_overrides, load_config, preflight
 from .env import ProductEnv, RewardConfig
 from .evaluate import Evaluation, Evaluator
+from .methods import METHODS, load_method, make_args
 
 __all__ = ["METHODS", "LearnResult", "learn", "run_experiment", "load_config",
            "steps_to_fraction", "make_args"]
-
-METHODS = {"diql": diql, "dqn": dqn, "qlearning": qlearning, "model-based": model_based}
-METRICS = ("prob", "bounded", "ret")
-
-
-def make_args(method: str, steps: int, seed: int, p1: float = 0.8, hyper: dict | None = None):
-    """The ``Args`` of ``method`` with ``total_steps``, ``seed``, ``p1`` and overrides."""
-    if method not in METHODS:
-        raise ValueError(f"method: got {method!r}, expected one of {tuple(METHODS)}")
-    Args = METHODS[method].Args
-    names = {f.name for f in fields(Args)}
-    kw = dict(hyper or {})
-    bad = sorted(set(kw) - names)
-    if bad:
-        raise ValueError(f"{method}: unknown hyperparameter(s) {bad}; valid: {sorted(names)}")
-    kw["total_steps"] = int(steps)
-    kw["seed"] = int(seed)
-    if "p1" in names:
-        kw.setdefault("p1", float(p1))
-    return Args(**kw)
 
 
 @dataclass
@@ -146,6 +128,9 @@ def learn(model, formula, method: str = "diql", steps: int = 100_000, seed: int 
     LearnResult
         ``.evaluation`` has ``prob``/``prob_opt``, ``bounded``/``bounded_opt``, ``ret``/``ret_opt``.
     """
+    agent = load_method(method)  # a missing optional dependency fails before any work
+    if out is not None:
+        check_output_file(out)
     model = _load_model(model)
     text = formula if isinstance(formula, str) else str(formula)
     phi, dra = translate_formula(formula)
@@ -155,7 +140,7 @@ def learn(model, formula, method: str = "diql", steps: int = 100_000, seed: int 
     evaluator = Evaluator(env, phi)
     args = make_args(method, steps, seed, p1, hyper)
     every = max(1, steps // 20) if eval_every is None else int(eval_every)
-    res = METHODS[method].train(env, args, evaluator=evaluator, eval_every=every,
+    res = agent.train(env, args, evaluator=evaluator, eval_every=every,
                                 progress=progress)
     final = res.curve[-1]
     ev = Evaluation(**{k: final[k] for k in Evaluation.__dataclass_fields__})
@@ -183,55 +168,6 @@ def steps_to_fraction(curve: list[dict], metric: str, fraction: float = 0.95) ->
 
 
 # -- experiments ------------------------------------------------------------------------
-_CONFIG_KEYS = {"name", "model", "formula", "methods", "seeds", "steps", "eval_every",
-                "horizon", "p1", "encoding", "target", "reward", "hyper", "description"}
-
-
-def load_config(path) -> dict:
-    """Read and validate an experiment TOML; ``model`` is resolved relative to the file."""
-    path = Path(path)
-    try:
-        cfg = tomllib.loads(path.read_text(encoding="utf-8"))
-    except tomllib.TOMLDecodeError as e:
-        raise PmcKitError(f"{path}: not valid TOML ({e})") from None
-    bad = sorted(set(cfg) - _CONFIG_KEYS)
-    if bad:
-        raise PmcKitError(f"{path}: unknown key(s) {bad}; valid: {sorted(_CONFIG_KEYS)}")
-    for key in ("model", "formula", "methods", "steps"):
-        if key not in cfg:
-            raise PmcKitError(f"{path}: missing key {key!r}")
-    for m in cfg["methods"]:
-        if m not in METHODS:
-            raise PmcKitError(f"{path}: unknown method {m!r}; expected some of {tuple(METHODS)}")
-    cfg.setdefault("name", path.stem)
-    cfg.setdefault("seeds", [0])
-    cfg.setdefault("eval_every", max(1, int(cfg["steps"]) // 20))
-    cfg.setdefault("horizon", 1000)
-    cfg.setdefault("p1", 0.8)
-    cfg.setdefault("encoding", "onehot")
-    cfg.setdefault("target", "bounded")
-    cfg.setdefault("reward", {})
-    cfg.setdefault("hyper", {})
-    if cfg["target"] not in METRICS:
-        raise PmcKitError(f"{path}: target must be one of {METRICS}, got {cfg['target']!r}")
-    model = Path(cfg["model"])
-    if not model.is_absolute():
-        cand = (path.parent / model)
-        model = cand if cand.exists() else Path.cwd() / model
-    if not model.exists():
-        raise PmcKitError(f"{path}: model file {cfg['model']!r} not found")
-    cfg["model"] = str(model.resolve())
-    RewardConfig.from_dict(cfg["reward"])  # validate early
-    for m, h in cfg["hyper"].items():
-        if m not in METHODS:
-            raise PmcKitError(f"{path}: [hyper.{m}] is not a method")
-        try:
-            make_args(m, 1, 0, 0.8, h)
-        except ValueError as e:
-            raise PmcKitError(f"{path}: {e}") from None
-    return cfg
-
-
 def _curve_csv(rows: list[dict]) -> str:
     buf = io.StringIO()
     if rows:
@@ -411,18 +347,43 @@ def run_experiment(config_path, *, backend: str = "process", workers: int | None
     dict
         The contents of ``summary.json``, plus ``"out"`` (the output folder).
     """
-    cfg = load_config(config_path)
-    if methods is not None:
-        cfg["methods"] = list(methods)
-    if seeds is not None:
-        cfg["seeds"] = list(seeds)
-    if steps is not None:
-        cfg["steps"] = int(steps)
-        cfg["eval_every"] = min(cfg["eval_every"], max(1, int(steps) // 10))
+    cfg = check_overrides(load_config(config_path), methods=methods, seeds=seeds, steps=steps)
     if backend not in ("process", "serial", "ray"):
-        raise ValueError(f"backend: got {backend!r}, expected one of ('process', 'serial', 'ray')")
+        raise OptionError(f"backend: got {backend!r}, expected one of ('process', 'serial', 'ray')")
+    if workers is not None and (not isinstance(workers, int) or workers < 1):
+        raise OptionError(f"workers must be a positive integer, got {workers!r}")
     out = Path(out_dir) / cfg["name"]
-    (out / "runs").mkdir(parents=True, exist_ok=True)
+    preflight(cfg, out, backend)
+    created = _make_folders(out / "runs")
+    try:
+        return _run_all(cfg, out, backend, workers, progress)
+    except BaseException:
+        _remove_empty(created)
+        raise
+
+
+def _make_folders(folder: Path) -> list[Path]:
+    """Create ``folder`` and its missing parents; the ones created, deepest first."""
+    created = []
+    p = folder
+    while not p.exists():
+        created.append(p)
+        if p.parent == p:
+            break
+        p = p.parent
+    folder.mkdir(parents=True, exist_ok=True)
+    return created
+
+
+def _remove_empty(folders: list[Path]) -> None:
+    for p in folders:  # deepest first
+        try:
+            p.rmdir()
+        except OSError:  # not empty (results of finished runs), or already gone
+            pass
+
+
+def _run_all(cfg: dict, out: Path, backend: str, workers, progress: bool) -> dict:
     specs = []
     for method in cfg["methods"]:
         for i, seed in enumerate(cfg["seeds"]):
@@ -450,11 +411,7 @@ def run_experiment(config_path, *, backend: str = "process", workers: int | None
             spec = dict(spec, queue=_LocalQueue(bar))
             finished(_run_one(spec))
     elif backend == "ray":
-        try:
-            import ray  # optional
-        except ImportError:
-            raise PmcKitError("backend='ray' needs the 'ray' package (pip install ray); "
-                              "use backend='process' otherwise") from None
+        import ray  # optional; preflight checked that it is installed
         if not ray.is_initialized():
             ray.init(num_cpus=workers, include_dashboard=False, log_to_driver=False)
         remote = ray.remote(_run_one)
