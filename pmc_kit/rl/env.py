@@ -194,7 +194,7 @@ class ProductEnv(_EnvBase):
     def __init__(self, model: SparseMDP, dra, *, reward: RewardConfig | None = None,
                  max_steps: int = 1000, encoding: Encoding = "onehot", labels=None):
         if model.kind != "mdp":
-            raise ModelError("ProductEnv needs an MDP")
+            raise ModelError(f"learning needs an MDP; the model is a {model.kind.upper()}")
         if encoding not in ("onehot", "coords"):
             raise ValueError(f"encoding: got {encoding!r}, expected one of ('onehot', 'coords')")
         if max_steps < 1:

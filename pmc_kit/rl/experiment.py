@@ -89,8 +89,13 @@ class LearnResult:
 
 def _load_model(model):
     if isinstance(model, (str, os.PathLike)):
+        from ..errors import ModelError
         from ..prism import load_prism
-        return load_prism(str(model))
+        m = load_prism(str(model))
+        if m.kind != "mdp":
+            raise ModelError(f"{os.fspath(model)}: learning needs an MDP; the model is a "
+                             f"{m.kind.upper()}")
+        return m
     return model
 
 

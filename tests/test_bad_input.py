@@ -1,0 +1,373 @@
+"""Bad input, one row each: every command prints ``error: ...`` naming the file or the
+option and the location, exits with code 2, prints no traceback and leaves no file
+behind (no partial output, no temporary file, no empty folder).
+
+Each row is ``(id, command line, input files, message fragment, location)``; the
+input files (text, or bytes for encodings) are written to a fresh folder, the working
+directory of the run, next to the shared files of ``BASE``.  ``{RO}`` in a command
+line is a folder the run cannot write to.  Runs are in-process (click's CliRunner).
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import pytest
+from click.testing import CliRunner
+
+from pmc_kit.cli import main
+
+ROOT = Path(__file__).resolve().parents[1]
+GRID = str(ROOT / "models" / "grid10.prism")
+
+MDP = """mdp
+module m
+  x : [0..2] init 0;
+  [go] x<2 -> 0.5:(x'=x+1) + 0.5:true;
+  [stay] true -> true;
+endmodule
+label "a" = x=1;
+label "b" = x=2;
+"""
+DTMC = """dtmc
+module m
+  x : [0..2] init 0;
+  [] x<2 -> 0.5:(x'=x+1) + 0.5:true;
+  [] x=2 -> true;
+endmodule
+label "b" = x=2;
+"""
+CONFIG = {"name": '"run"', "model": '"m.prism"', "formula": '"F b"', "methods": '["qlearning"]',
+          "seeds": "[0]", "steps": "50"}
+
+
+def toml(*extra: str, drop: tuple[str, ...] = (), **over: str) -> str:
+    """The shared experiment config with keys replaced (``over``), removed (``drop``)
+    and raw lines appended (``extra``: tables such as ``[reward]``)."""
+    cfg = {**CONFIG, **over}
+    lines = [f"{k} = {v}" for k, v in cfg.items() if k not in drop]
+    return "\n".join(lines + list(extra)) + "\n"
+
+
+BASE = {"m.prism": MDP, "d.prism": DTMC, "t.ltl": "F a\nG !b\n", "c.toml": toml(),
+        "p.props": 'Pmax=? [ F "b" ]\n'}
+
+BAD_UTF8 = b"mdp\nmodule m\n  x : [0..1] init 0; // caf\xe9\n  [] true -> true;\nendmodule\n"
+LEARN = ["learn", "m.prism", "F b", "--method", "qlearning", "--steps", "10"]
+EXP = ["experiment", "c.toml", "-o", "out"]
+
+ROWS = [
+    # -- ltl -------------------------------------------------------------------------------
+    ("ltl-syntax", ["ltl", "F(a & "], {}, "missing right operand", "line 1, column 6"),
+    ("ltl-unbalanced", ["ltl", "G (a"], {}, "error: line 1", "column"),
+    ("ltl-file-syntax", ["ltl", "-F", "f.ltl"], {"f.ltl": "F a\n# ok\nG (b U\n"},
+     "f.ltl", "line 3, column"),
+    ("ltl-file-utf8", ["ltl", "-F", "f.ltl"], {"f.ltl": b"F a\n# caf\xe9\nG b\n"},
+     "f.ltl: not UTF-8 text (byte 0xe9", "at offset 9"),
+    ("ltl-file-utf8-bom-ok-then-bad", ["ltl", "-F", "f.ltl"], {"f.ltl": b"\xef\xbb\xbfF a\n\xff\n"},
+     "f.ltl: not UTF-8 text (byte 0xff", "at offset 7"),
+    ("ltl-file-missing", ["ltl", "-F", "nope.ltl"], {}, "does not exist", "'-F' / '--file'"),
+    ("ltl-file-folder", ["ltl", "-F", "."], {}, "is a directory", "'-F' / '--file'"),
+    ("ltl-file-empty", ["ltl", "-F", "e.ltl"], {"e.ltl": "# nothing\n\n"}, "contains no formula",
+     "e.ltl"),
+    ("ltl-neither", ["ltl"], {}, "give either a FORMULA or -F FILE", "FORMULA"),
+    ("ltl-both", ["ltl", "F a", "-F", "t.ltl"], {}, "give either a FORMULA or -F FILE", "-F"),
+    ("ltl-format", ["ltl", "--format", "dot", "a"], {}, "'dot' is not one of", "'--format'"),
+    ("ltl-unknown-option", ["ltl", "--nnff", "a"], {}, "no such option", "--nnff"),
+    # -- click's own errors at the top --------------------------------------------------------
+    ("no-such-command", ["chek"], {}, "no such command 'chek'", "check"),
+    ("top-unknown-option", ["--frobnicate"], {}, "no such option", "--frobnicate"),
+    # -- translate ----------------------------------------------------------------------------
+    ("translate-syntax", ["translate", "a U"], {}, "missing right operand", "line 1, column"),
+    ("translate-file-utf8", ["translate", "-F", "f.ltl", "-o", "out.hoa"],
+     {"f.ltl": b"G F a\n\xfe\n"}, "not UTF-8 text (byte 0xfe", "at offset 6"),
+    ("translate-file-syntax", ["translate", "-F", "f.ltl", "-o", "out.hoa"],
+     {"f.ltl": "G F a\nF (\n"}, "f.ltl", "line 2, column"),
+    ("translate-max-states-neg", ["translate", "G F a", "--max-states", "-1"], {},
+     "-1 is not in the range x>=1", "'--max-states'"),
+    ("translate-max-states-zero", ["translate", "G F a", "--max-states", "0"], {},
+     "not in the range x>=1", "'--max-states'"),
+    ("translate-max-states-text", ["translate", "G F a", "--max-states", "many"], {},
+     "is not a valid integer", "'--max-states'"),
+    ("translate-time-limit-nan", ["translate", "G F a", "--time-limit", "nan"], {},
+     "'nan' is not a finite number", "'--time-limit'"),
+    ("translate-time-limit-inf", ["translate", "G F a", "--time-limit", "inf"], {},
+     "'inf' is not a finite number", "'--time-limit'"),
+    ("translate-time-limit-zero", ["translate", "G F a", "--time-limit", "0"], {},
+     "not in the range x>0", "'--time-limit'"),
+    ("translate-limit-hit", ["translate", "F a & F b & F c", "--max-states", "2", "-o", "o.hoa"],
+     {}, "exceeded 2 states", "F a & F b & F c"),
+    ("translate-out-missing-folder", ["translate", "G F a", "-o", "nodir/out.hoa"], {},
+     "folder 'nodir' does not exist", "'-o' / '--output'"),
+    ("translate-out-is-folder", ["translate", "G F a", "-o", "sub"], {"sub/keep.txt": "x"},
+     "is a folder", "'-o' / '--output'"),
+    ("translate-out-parent-file", ["translate", "G F a", "-o", "t.ltl/out.hoa"], {},
+     "is not a folder", "'-o' / '--output'"),
+    ("translate-out-read-only", ["translate", "G F a", "-o", "{RO}/out.hoa"], {},
+     "is not writable", "'-o' / '--output'"),
+    ("translate-json-without-stats", ["translate", "G F a", "--json"], {}, "--json goes with --stats",
+     "--stats"),
+    # -- info ---------------------------------------------------------------------------------
+    ("info-missing-model", ["info", "nope.prism"], {}, "does not exist", "'MODEL'"),
+    ("info-no-argument", ["info"], {}, "missing argument 'MODEL'", "usage: pmckit info"),
+    ("info-model-folder", ["info", "."], {}, "is a directory", "'MODEL'"),
+    ("info-model-utf8", ["info", "bad.prism"], {"bad.prism": BAD_UTF8},
+     "bad.prism: not UTF-8 text (byte 0xe9", "at offset 40"),
+    ("info-model-latin1-start", ["info", "bad.prism"], {"bad.prism": b"\xffmdp\n"},
+     "not UTF-8 text (byte 0xff", "at offset 0"),
+    ("info-model-syntax", ["info", "bad.prism"],
+     {"bad.prism": "mdp\nmodule m\n  x : [0..1] init 0;\n  [] x=0 -> (x'=1;\nendmodule\n"},
+     "bad.prism", "line 4, column"),
+    ("info-model-range", ["info", "bad.prism"],
+     {"bad.prism": "mdp\nmodule m\n  x : [0..1] init 0;\n  [] true -> (x'=x+1);\nendmodule\n"},
+     "outside its range [0..1]", "line 4"),
+    ("info-model-probabilities", ["info", "bad.prism"],
+     {"bad.prism": "dtmc\nmodule m\n  x : [0..1] init 0;\n  [] true -> 0.5:(x'=1) + 0.4:true;\n"
+                   "endmodule\n"}, "sum to", "line 4"),
+    ("info-unknown-format", ["info", "m.txt"], {"m.txt": MDP}, "unknown model format", "m.txt"),
+    ("info-undefined-constant", ["info", "bad.prism"],
+     {"bad.prism": "dtmc\nconst int N;\nmodule m\n  x : [0..N] init 0;\n  [] true -> true;\n"
+                   "endmodule\n"}, "undefined constant(s): N", "--const"),
+    # -- check --------------------------------------------------------------------------------
+    ("check-precision-zero", ["check", "m.prism", "F b", "--precision", "0"], {},
+     "0.0 is not in the range x>0", "'--precision'"),
+    ("check-precision-negative", ["check", "m.prism", "F b", "--precision", "-1"], {},
+     "is not in the range x>0", "'--precision'"),
+    ("check-precision-nan", ["check", "m.prism", "F b", "--precision", "nan"], {},
+     "'nan' is not a finite number", "'--precision'"),
+    ("check-precision-text", ["check", "m.prism", "F b", "--precision", "fine"], {},
+     "is not a valid float", "'--precision'"),
+    ("check-method", ["check", "m.prism", "F b", "--method", "magic"], {}, "'magic' is not one of",
+     "'--method'"),
+    ("check-storm-timeout-nan", ["check", "m.prism", "F b", "--storm", "--storm-timeout", "nan"],
+     {}, "'nan' is not a finite number", "'--storm-timeout'"),
+    ("check-storm-timeout-zero", ["check", "m.prism", "F b", "--storm-timeout", "0"], {},
+     "not in the range x>0", "'--storm-timeout'"),
+    ("check-formula-syntax", ["check", "m.prism", "F (b"], {}, "error: line 1", "column"),
+    ("check-unknown-label", ["check", "m.prism", "F goal"], {}, "unknown label 'goal'", "goal"),
+    ("check-missing-formula", ["check", "m.prism"], {}, "missing FORMULA", "--props"),
+    ("check-formula-and-props", ["check", "m.prism", "F b", "--props", "p.props"], {},
+     "not both", "--props"),
+    ("check-props-utf8", ["check", "m.prism", "--props", "bad.props"],
+     {"bad.props": b'// \xc3\x28\nPmax=? [ F "b" ]\n'}, "bad.props: not UTF-8 text (byte 0xc3",
+     "at offset 3"),
+    ("check-props-syntax", ["check", "m.prism", "--props", "bad.props"],
+     {"bad.props": 'Pmax=? [ F "b" ]\nPmax=? [ F ( ]\n'}, "bad.props", "line 2, column"),
+    ("check-props-unsupported", ["check", "m.prism", "--props", "bad.props"],
+     {"bad.props": 'Pmax=? [ F "b" ]\nR=? [ F "b" ]\n'}, "reward", "line 2, column 1"),
+    ("check-props-missing", ["check", "m.prism", "--props", "nope.props"], {}, "does not exist",
+     "'--props'"),
+    ("check-props-model-utf8", ["check", "bad.prism", "--props", "p.props"],
+     {"bad.prism": BAD_UTF8}, "bad.prism: not UTF-8 text (byte 0xe9", "at offset 40"),
+    ("check-property-needs-prism", ["check", "m.txt", 'Pmax=? [ F "b" ]'], {"m.txt": MDP},
+     "need a PRISM model", "m.txt"),
+    ("check-model-utf8", ["check", "bad.prism", "F b"], {"bad.prism": BAD_UTF8},
+     "not UTF-8 text (byte 0xe9", "at offset 40"),
+    ("check-ap-no-equals", ["check", "m.prism", "F near", "--ap", "near"], {},
+     "expected NAME=EXPRESSION", "--ap"),
+    ("check-ap-no-name", ["check", "m.prism", "F near", "--ap", "=x=1"], {}, "needs a name",
+     "--ap"),
+    ("check-scheduler-missing-folder", ["check", "m.prism", "F b", "--scheduler", "no/s.json"], {},
+     "folder 'no' does not exist", "'--scheduler'"),
+    ("check-scheduler-is-folder", ["check", "m.prism", "F b", "--scheduler", "sub"],
+     {"sub/keep.txt": "x"}, "is a folder", "'--scheduler'"),
+    ("check-scheduler-read-only", ["check", "m.prism", "F b", "--scheduler", "{RO}/s.json"], {},
+     "is not writable", "'--scheduler'"),
+    ("check-scheduler-many-properties", ["check", "m.prism", "--props", "two.props",
+                                         "--scheduler", "s.json"],
+     {"two.props": 'Pmax=? [ F "a" ]\nPmax=? [ F "b" ]\n'}, "--scheduler needs a single property",
+     "--scheduler"),
+    ("check-extra-argument", ["check", "m.prism", "F b", "G a"], {},
+     "got unexpected extra argument", "usage: pmckit check"),
+    ("check-option-needs-value", ["check", "m.prism", "F b", "--precision"], {},
+     "requires an argument", "'--precision'"),
+    # -- verify -------------------------------------------------------------------------------
+    ("verify-horizon-negative", ["verify", "m.prism", "F b", "pol.json", "--horizon", "-3"],
+     {"pol.json": "{}"}, "-3 is not in the range x>=0", "'--horizon'"),
+    ("verify-policy-missing", ["verify", "m.prism", "F b", "nope.json"], {}, "does not exist",
+     "'POLICY'"),
+    ("verify-policy-utf8", ["verify", "m.prism", "F b", "pol.json"],
+     {"pol.json": b'{"format": "\xff"}'}, "pol.json: not UTF-8 text (byte 0xff", "at offset 12"),
+    ("verify-policy-json", ["verify", "m.prism", "F b", "pol.json"], {"pol.json": "{oops"},
+     "not valid JSON", "line 1, column 2"),
+    ("verify-policy-format", ["verify", "m.prism", "F b", "pol.json"], {"pol.json": "[1, 2]"},
+     "not a pmc_kit scheduler or policy file", "pol.json"),
+    ("verify-missing-policy-argument", ["verify", "m.prism", "F b"], {},
+     "missing argument 'POLICY'", "usage: pmckit verify"),
+    ("verify-reward-unknown", ["verify", "m.prism", "F b", "pol.json", "--reward", "r"],
+     {"pol.json": "{}"}, "has no reward structure 'r'", "m.prism"),
+    ("verify-policy-csv", ["verify", "m.prism", "F b", "pol.csv"],
+     {"pol.csv": "index,dra,action\n0,zero,go\n"}, "not a pmc_kit scheduler CSV", "pol.csv"),
+    # -- plan ---------------------------------------------------------------------------------
+    ("plan-beta-negative", ["plan", "m.prism", "F b", "--beta", "-1"], {},
+     "not in the range x>=0", "'--beta'"),
+    ("plan-beta-inf", ["plan", "m.prism", "F b", "--beta", "inf"], {},
+     "'inf' is not a finite number", "'--beta'"),
+    ("plan-support", ["plan", "m.prism", "F b", "--support", "some"], {}, "'some' is not one of",
+     "'--support'"),
+    ("plan-unknown-label", ["plan", "m.prism", "F goal", "--dot", "p.dot"], {},
+     "unknown label 'goal'", "goal"),
+    ("plan-dot-missing-folder", ["plan", "m.prism", "F b", "--dot", "no/p.dot"], {},
+     "folder 'no' does not exist", "'--dot'"),
+    ("plan-dot-read-only", ["plan", "m.prism", "F b", "--dot", "{RO}/p.dot"], {},
+     "is not writable", "'--dot'"),
+    ("plan-model-utf8", ["plan", "bad.prism", "F b"], {"bad.prism": BAD_UTF8},
+     "not UTF-8 text (byte 0xe9", "at offset 40"),
+    # -- learn --------------------------------------------------------------------------------
+    ("learn-p1-above-one", LEARN + ["--p1", "1.5"], {}, "1.5 is not in the range 0.5<x<=1",
+     "'--p1'"),
+    ("learn-p1-half", LEARN + ["--p1", "0.5"], {}, "not in the range 0.5<x<=1", "'--p1'"),
+    ("learn-p1-nan", LEARN + ["--p1", "nan"], {}, "'nan' is not a finite number", "'--p1'"),
+    ("learn-steps-negative", LEARN + ["--steps", "-5"], {}, "-5 is not in the range x>=1",
+     "'--steps'"),
+    ("learn-steps-zero", LEARN + ["--steps", "0"], {}, "not in the range x>=1", "'--steps'"),
+    ("learn-horizon-zero", LEARN + ["--horizon", "0"], {}, "not in the range x>=1", "'--horizon'"),
+    ("learn-eval-every-negative", LEARN + ["--eval-every", "-1"], {}, "not in the range x>=0",
+     "'--eval-every'"),
+    ("learn-seed-negative", LEARN + ["--seed", "-1"], {}, "not in the range x>=0", "'--seed'"),
+    ("learn-method", ["learn", "m.prism", "F b", "--method", "sarsa"], {}, "'sarsa' is not one of",
+     "'--method'"),
+    ("learn-out-missing-folder", LEARN + ["-o", "no/p.json"], {}, "folder 'no' does not exist",
+     "'-o' / '--output'"),
+    ("learn-out-read-only", LEARN + ["-o", "{RO}/p.json"], {}, "is not writable",
+     "'-o' / '--output'"),
+    ("learn-out-is-folder", LEARN + ["-o", "sub"], {"sub/keep.txt": "x"}, "is a folder",
+     "'-o' / '--output'"),
+    ("learn-unknown-label", ["learn", "m.prism", "F goal", "--steps", "10"], {},
+     "unknown label 'goal'", "goal"),
+    ("learn-dtmc", ["learn", "d.prism", "F b", "--method", "qlearning", "--steps", "10",
+                    "-o", "p.json"], {}, "learning needs an MDP", "the model is a DTMC"),
+    ("learn-model-utf8", ["learn", "bad.prism", "F b", "--steps", "10"], {"bad.prism": BAD_UTF8},
+     "not UTF-8 text (byte 0xe9", "at offset 40"),
+    ("learn-formula-syntax", ["learn", "m.prism", "F (b", "--steps", "10"], {}, "error: line 1",
+     "column"),
+    # -- experiment: the command line -----------------------------------------------------------
+    ("experiment-seeds-text", EXP + ["--seeds", "a,b"], {}, "'a' is not an integer", "'--seeds'"),
+    ("experiment-seeds-empty-item", EXP + ["--seeds", "1,,2"], {}, "empty item", "'--seeds'"),
+    ("experiment-seeds-negative", EXP + ["--seeds", "-1"], {}, "-1 is smaller than 0", "'--seeds'"),
+    ("experiment-seeds-twice", EXP + ["--seeds", "1,1"], {}, "'1' is given twice", "'--seeds'"),
+    ("experiment-workers-negative", EXP + ["--workers", "-2"], {}, "-2 is not in the range x>=1",
+     "'--workers'"),
+    ("experiment-methods-unknown", EXP + ["--methods", "sarsa"], {}, "'sarsa' is not one of",
+     "'--methods'"),
+    ("experiment-methods-empty", EXP + ["--methods", ","], {}, "expected a comma-separated list",
+     "'--methods'"),
+    ("experiment-steps-zero", EXP + ["--steps", "0"], {}, "not in the range x>=1", "'--steps'"),
+    ("experiment-backend", EXP + ["--backend", "mpi"], {}, "'mpi' is not one of", "'--backend'"),
+    ("experiment-out-is-file", ["experiment", "c.toml", "-o", "t.ltl"], {}, "is not a folder",
+     "'-o' / '--out'"),
+    ("experiment-out-read-only", ["experiment", "c.toml", "-o", "{RO}/out"], {}, "is not writable",
+     "'-o' / '--out'"),
+    ("experiment-config-missing", ["experiment", "nope.toml"], {}, "does not exist", "'CONFIG'"),
+    # -- experiment: the config -----------------------------------------------------------------
+    ("config-utf8", EXP, {"c.toml": b'name = "r\xe9sultats"\n'}, "c.toml: not UTF-8 text (byte 0xe9",
+     "at offset 9"),
+    ("config-toml-syntax", EXP, {"c.toml": 'name = "run"\nsteps = = 3\n'}, "not valid TOML",
+     "line 2"),
+    ("config-name-escapes", EXP, {"c.toml": toml(name='"../../x"')}, "must be a plain folder name",
+     "'../../x'"),
+    ("config-name-dotdot", EXP, {"c.toml": toml(name='".."')}, "must be a plain folder name",
+     "'..'"),
+    ("config-name-absolute", EXP, {"c.toml": toml(name='"/tmp/x"')}, "must be a plain folder name",
+     "'/tmp/x'"),
+    ("config-name-backslash", EXP, {"c.toml": toml(name='"a\\\\b"')}, "must be a plain folder name",
+     "c.toml"),
+    ("config-unknown-key", EXP, {"c.toml": toml("stepz = 3")}, "unknown key(s) ['stepz']", "c.toml"),
+    ("config-missing-key", EXP, {"c.toml": toml(drop=("formula",))}, "missing key 'formula'",
+     "c.toml"),
+    ("config-method-unknown", EXP, {"c.toml": toml(methods='["sarsa"]')}, "unknown method 'sarsa'",
+     "c.toml"),
+    ("config-methods-empty", EXP, {"c.toml": toml(methods="[]")}, "non-empty list of method names",
+     "methods"),
+    ("config-seeds-type", EXP, {"c.toml": toml(seeds='["a"]')}, "'a' is not an integer >= 0",
+     "seeds"),
+    ("config-steps-zero", EXP, {"c.toml": toml(steps="0")}, "steps must be an integer >= 1",
+     "c.toml"),
+    ("config-steps-float", EXP, {"c.toml": toml(steps="1.5")}, "steps must be an integer >= 1",
+     "c.toml"),
+    ("config-horizon", EXP, {"c.toml": toml("horizon = 0")}, "horizon must be an integer >= 1",
+     "c.toml"),
+    ("config-eval-every", EXP, {"c.toml": toml("eval_every = -1")}, "eval_every must be an integer",
+     "c.toml"),
+    ("config-p1", EXP, {"c.toml": toml("p1 = 2.0")}, "p1 must be a number in (0.5, 1]", "c.toml"),
+    ("config-p1-nan", EXP, {"c.toml": toml("p1 = nan")}, "p1 must be a number in (0.5, 1]",
+     "c.toml"),
+    ("config-encoding", EXP, {"c.toml": toml('encoding = "pixels"')}, "encoding must be one of",
+     "c.toml"),
+    ("config-target", EXP, {"c.toml": toml('target = "speed"')}, "target must be one of", "c.toml"),
+    ("config-reward-field", EXP, {"c.toml": toml("[reward]", "acept = 1.0")},
+     "unknown field 'acept'", "[reward]"),
+    ("config-reward-type", EXP, {"c.toml": toml("[reward]", 'accept = "lots"')},
+     "reward.accept must be float", "c.toml"),
+    ("config-hyper-method", EXP, {"c.toml": toml("[hyper.sarsa]", "alpha = 0.1")},
+     "[hyper.sarsa] is not a method", "c.toml"),
+    ("config-hyper-field", EXP, {"c.toml": toml("[hyper.qlearning]", "alpah = 0.1")},
+     "unknown hyperparameter(s) ['alpah']", "c.toml"),
+    ("config-hyper-type", EXP, {"c.toml": toml("[hyper.qlearning]", 'alpha = "fast"')},
+     "hyper.qlearning.alpha must be float", "c.toml"),
+    ("config-model-missing", EXP, {"c.toml": toml(model='"nope.prism"')}, "not found",
+     "'nope.prism'"),
+    ("config-model-utf8", EXP, {"c.toml": toml(model='"bad.prism"'), "bad.prism": BAD_UTF8},
+     "bad.prism: not UTF-8 text (byte 0xe9", "at offset 40"),
+    ("config-model-syntax", EXP, {"c.toml": toml(model='"bad.prism"'),
+                                  "bad.prism": "mdp\nmodule m\n  x : [0..1] init 0\nendmodule\n"},
+     "bad.prism", "line 4, column"),
+    ("config-model-dtmc", EXP, {"c.toml": toml(model='"d.prism"')}, "learning needs an MDP",
+     "c.toml"),
+    ("config-formula-syntax", EXP, {"c.toml": toml(formula='"F (b"')}, "c.toml: formula",
+     "line 1, column"),
+    ("config-formula-label", EXP, {"c.toml": toml(formula='"F goal"')}, "unknown label 'goal'",
+     "c.toml: formula"),
+    ("config-formula-type", EXP, {"c.toml": toml(formula="3")}, "formula must be a string",
+     "c.toml"),
+]
+
+_IDS = [r[0] for r in ROWS]
+assert len(set(_IDS)) == len(_IDS), "row ids must be unique"
+
+
+@pytest.fixture
+def read_only(tmp_path_factory):
+    """A folder nobody can create files in (for root, who may write anywhere else: /sys)."""
+    if os.geteuid() == 0:
+        yield "/sys"
+        return
+    d = tmp_path_factory.mktemp("ro")
+    d.chmod(0o555)
+    yield str(d)
+    d.chmod(0o755)
+
+
+def _tree(folder: Path) -> set[str]:
+    return {p.relative_to(folder).as_posix() for p in folder.rglob("*")}
+
+
+@pytest.mark.parametrize("args, files, fragment, where", [r[1:] for r in ROWS], ids=_IDS)
+def test_bad_input(tmp_path, monkeypatch, read_only, args, files, fragment, where):
+    for name, content in {**BASE, **files}.items():
+        p = tmp_path / name
+        p.parent.mkdir(parents=True, exist_ok=True)
+        if isinstance(content, bytes):
+            p.write_bytes(content)
+        else:
+            p.write_text(content, encoding="utf-8")
+    monkeypatch.chdir(tmp_path)
+    before = _tree(tmp_path)
+    r = CliRunner().invoke(main, [a.replace("{RO}", read_only) for a in args], prog_name="pmckit")
+    out = r.output
+    assert isinstance(r.exception, SystemExit), (r.exception, out)
+    assert r.exit_code == 2, out
+    assert "Traceback" not in out
+    assert out.startswith("error: "), out
+    assert fragment in out, out
+    assert where in out, out
+    assert r.stdout == "", r.stdout  # the message goes to stderr, nothing to stdout
+    assert _tree(tmp_path) == before, "the failed run left files behind"
+
+
+def test_the_table_covers_every_command():
+    commands = {r[1][0] for r in ROWS}
+    assert {"ltl", "translate", "info", "check", "verify", "plan", "learn",
+            "experiment"} <= commands
+    assert len(ROWS) >= 80
