@@ -18,7 +18,9 @@ from typing import TYPE_CHECKING
 import click
 
 from . import __version__
-from .errors import OptionError, OutputPathError, PmcKitError, PmcKitWarning
+from ._io import check_output_dir, check_output_file
+from ._values import comma_list
+from .errors import OptionError, PmcKitError, PmcKitWarning
 
 if TYPE_CHECKING:  # pragma: no cover
     from .ltl import Formula
@@ -109,57 +111,33 @@ class _Finite(click.FloatRange):
         return super().convert(v, param, ctx)
 
 
-class _CommaList(click.ParamType):
-    """A comma-separated list of distinct items: integers (``item=int``, at least
-    ``low``) or names from ``choices``."""
+class _Checked(click.ParamType):
+    """A value checked by a pmc_kit function; its ValueError is reported for the option."""
 
-    def __init__(self, *, choices=None, low=None):
-        self.choices, self.low = choices, low
-        self.name = "NAME,..." if choices else "INT,..."
+    def __init__(self, name: str, check):
+        self.name, self.check = name, check
 
     def convert(self, value, param, ctx):
-        if isinstance(value, (list, tuple)):
-            return list(value)
-        items = [x.strip() for x in str(value).split(",")]
-        what = "names" if self.choices else "integers"
-        if not any(items):
-            self.fail(f"expected a comma-separated list of {what}, got {value!r}", param, ctx)
-        out = []
-        for x in items:
-            if not x:
-                self.fail(f"empty item in {value!r}", param, ctx)
-            if self.choices is not None:
-                if x not in self.choices:
-                    self.fail(f"{x!r} is not one of {', '.join(self.choices)}", param, ctx)
-                v = x
-            else:
-                try:
-                    v = int(x)
-                except ValueError:
-                    self.fail(f"{x!r} is not an integer (in {value!r})", param, ctx)
-                if self.low is not None and v < self.low:
-                    self.fail(f"{v} is smaller than {self.low}", param, ctx)
-            if v in out:
-                self.fail(f"{x!r} is given twice", param, ctx)
-            out.append(v)
-        return out
-
-
-class _Output(click.ParamType):
-    """An output file (or ``folder=True``: a folder), checked for writability before
-    the command runs; the file itself is written atomically at the end."""
-
-    def __init__(self, *, folder: bool = False):
-        self.folder = folder
-        self.name = "folder" if folder else "file"
-
-    def convert(self, value, param, ctx):
-        from ._io import check_output_dir, check_output_file
+        if not isinstance(value, str):
+            return value
         try:
-            (check_output_dir if self.folder else check_output_file)(value)
-        except OutputPathError as e:
+            return self.check(value)
+        except ValueError as e:
             self.fail(str(e), param, ctx)
-        return str(value)
+
+
+def _output(folder: bool = False) -> _Checked:
+    """An output file (or folder), checked for writability before the command runs;
+    the files themselves are written atomically at the end."""
+    check = check_output_dir if folder else check_output_file
+
+    def checked(value: str) -> str:
+        check(value)
+        return value
+    return _Checked("folder" if folder else "file", checked)
+
+
+_SEEDS = _Checked("INT,...", lambda v: comma_list(v, low=0))
 
 
 _POSITIVE = _Finite(min=0.0, min_open=True)
@@ -269,7 +247,7 @@ class _Progress:
 @click.option("--stats", is_flag=True,
               help="Only a line of statistics per formula (states, pairs, edges, seconds).")
 @click.option("--json", "as_json", is_flag=True, help="With --stats: one JSON object per line.")
-@click.option("-o", "--output", type=_Output(),
+@click.option("-o", "--output", type=_output(),
               help="Write the output to FILE (atomically) instead of stdout.")
 @click.option("--max-states", type=click.IntRange(min=1), default=None,
               help="Stop with an error when an automaton grows beyond this many states.")
@@ -418,7 +396,7 @@ def _ap_labels(model, specs: tuple[str, ...]):
               default="topological", show_default=True,
               help="Topological, optimistic or interval iteration (all sound, with a "
                    "guaranteed bound), or policy iteration (exact linear solves).")
-@click.option("--scheduler", "sched_file", type=_Output(),
+@click.option("--scheduler", "sched_file", type=_output(),
               help="Write an optimal scheduler to FILE (JSON, or CSV if FILE ends in .csv).")
 @click.option("--storm", is_flag=True, help="Cross-check the value with Storm (stormpy).")
 @click.option("--storm-timeout", type=_POSITIVE, default=300.0, show_default=True,
@@ -666,7 +644,7 @@ def _reward_structure(path: str, model, const: str | None, name: str):
               show_default=True,
               help="Plan on each action's most likely successor, or on all its successors.")
 @click.option("--json", "as_json", is_flag=True, help="One JSON object.")
-@click.option("--dot", "dot_file", type=_Output(),
+@click.option("--dot", "dot_file", type=_output(),
               help="Also write the plan on the transition system as a DOT graph.")
 def plan_cmd(model, formula, const, beta, support, as_json, dot_file):
     """An optimal accepting run (prefix and cycle) for FORMULA, ignoring motion noise.
@@ -751,7 +729,7 @@ _LEARN_METHODS = ("diql", "dqn", "qlearning", "model-based")
               help="Verify the greedy policy every N steps (default: steps/20; 0: only at the end).")
 @click.option("--horizon", type=click.IntRange(min=1), default=1000, show_default=True,
               help="Steps per episode (and the horizon of the verified episode success).")
-@click.option("-o", "--output", type=_Output(),
+@click.option("-o", "--output", type=_output(),
               help="Save the learned policy (JSON, readable by `pmckit verify`).")
 @click.option("--quiet", is_flag=True, help="No progress lines.")
 def learn_cmd(model, formula, const, method, steps, seed, p1, eval_every, horizon, output, quiet):
@@ -788,11 +766,11 @@ def learn_cmd(model, formula, const, method, steps, seed, p1, eval_every, horizo
               show_default=True, help="Run methods x seeds in parallel processes, serially, or on Ray.")
 @click.option("--workers", type=click.IntRange(min=1), default=None,
               help="Parallel workers (default: CPU count).")
-@click.option("-o", "--out", "out_dir", type=_Output(folder=True), default="results",
+@click.option("-o", "--out", "out_dir", type=_output(folder=True), default="results",
               show_default=True, help="Folder for CSV/JSON results and PNG plots.")
-@click.option("--methods", type=_CommaList(choices=_LEARN_METHODS), default=None,
-              help="Comma-separated methods (overrides the config's).")
-@click.option("--seeds", type=_CommaList(low=0), default=None,
+@click.option("--methods", type=_Checked("NAME,...", lambda v: comma_list(v, choices=_LEARN_METHODS)),
+              default=None, help="Comma-separated methods (overrides the config's).")
+@click.option("--seeds", type=_SEEDS, default=None,
               help="Comma-separated seeds (overrides the config).")
 @click.option("--steps", type=click.IntRange(min=1), default=None,
               help="Training steps (overrides the config).")
