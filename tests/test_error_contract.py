@@ -233,7 +233,7 @@ def _answer(v):
 
 
 def test_settle_compares_with_the_exact_value():
-    from pmc_kit.checker.storm import _settle, describe
+    from pmc_kit.checker.storm import settle, describe
     exact = 0.9977642629560877
     default = 0.9977644876635884  # Storm's default engine on the same question: 2.2e-7 off
     calls = []
@@ -242,23 +242,23 @@ def test_settle_compares_with_the_exact_value():
         calls.append(1)
         return [exact], None, 0.2
 
-    d = _settle(_answer(default), _result(exact + 4e-14), exact_run)
+    d = settle(_answer(default), _result(exact + 4e-14), exact_run)
     assert calls and d["mode"] == "exact" and not d["mismatch"]
     assert d["difference"] == pytest.approx(4e-14, abs=1e-15)
     assert d["value_default"] == default
     assert "exact mode" in describe(d) and "MISMATCH" not in describe(d)
     # our value within Storm's default precision but 1e-7 off the exact one: a mismatch
-    d = _settle(_answer(default), _result(exact + 1e-7), exact_run)
+    d = settle(_answer(default), _result(exact + 1e-7), exact_run)
     assert d["mode"] == "exact" and d["mismatch"] and "MISMATCH" in describe(d)
     # agreement within 1e-9: no second run
     calls.clear()
-    d = _settle(_answer(0.5), _result(0.5 + 1e-12), exact_run)
+    d = settle(_answer(0.5), _result(0.5 + 1e-12), exact_run)
     assert not calls and d["mode"] == "default" and not d["mismatch"]
     # no exact answer: judged against the default engine's stated precision
     failed = lambda: (None, "Storm did not finish within 5 s", None)  # noqa: E731
-    d = _settle(_answer(default), _result(exact), failed)
+    d = settle(_answer(default), _result(exact), failed)
     assert d["mode"] == "default" and not d["mismatch"] and "exact_error" in d
-    d = _settle(_answer(0.5), _result(0.5 + 1e-5), failed)
+    d = settle(_answer(0.5), _result(0.5 + 1e-5), failed)
     assert d["mismatch"]
 
 
@@ -276,3 +276,23 @@ def test_storm_exact_mode_on_the_grid(tmp_path):
     assert abs(st["value_default"] - st["value"]) > 1e-9  # the default engine was the imprecise side
     r = run("check", GRID, "!C U (A & (!C U T))", "--storm")
     assert "exact mode (default engine: 0.99776" in r.stdout
+
+
+@pytest.mark.storm
+@pytest.mark.parametrize("via", ["prism", "product"])
+def test_storm_exact_mode_on_a_symmetric_walk(via):
+    """A symmetric random walk from the middle reaches the top with probability exactly
+    1/2; Storm's default engine stops 2.6e-7 away from it."""
+    from pmc_kit.checker.ltl import check
+    from pmc_kit.checker.storm import cross_check, have_stormpy
+    from pmc_kit.prism import load_prism
+    if not have_stormpy():
+        pytest.skip("stormpy is not installed")
+    path = str(ROOT / "models" / "random_walk.prism")
+    res = check(load_prism(path), "F goal")  # N = 20
+    kw = {"prism_path": path, "prop": 'P=? [ F "goal" ]'} if via == "prism" else {}
+    st = cross_check(res, timeout=120, **kw)
+    assert st["method"] == ("ltl" if via == "prism" else "product-reachability")
+    assert st["mode"] == "exact" and st["value"] == 0.5 and not st["mismatch"], st
+    assert abs(st["value_default"] - 0.5) > 1e-9
+    assert st["difference"] == abs(res.value - 0.5) <= res.bound + 1e-15

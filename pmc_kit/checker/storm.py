@@ -37,7 +37,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 __all__ = ["have_stormpy", "StormAnswer", "storm_check_prism", "storm_check_explicit",
-           "storm_check_drn", "cross_check", "write_explicit", "write_drn", "describe",
+           "storm_check_drn", "cross_check", "settle", "write_explicit", "write_drn", "describe",
            "AGREE", "STORM_RELATIVE_PRECISION"]
 
 DEFAULT_TIMEOUT = 300.0
@@ -226,7 +226,7 @@ def write_drn(mdp, labels: dict[str, np.ndarray], path: str) -> None:
         fh.write("\n".join(out) + "\n")
 
 
-def _settle(out: dict, result, exact_run) -> dict:
+def settle(out: dict, result, exact_run) -> dict:
     """Compare our value with Storm's (``out``, from the default engine); re-run Storm in
     exact mode (``exact_run()``, giving values at the initial states or an error) when
     they differ by more than :data:`AGREE`, and decide whether they disagree."""
@@ -296,7 +296,7 @@ def cross_check(result, *, prism_path: str | None = None, constants: str | None 
             v = min(vals)
             out = {"value": v, "value_max": max(vals), "difference": abs(v - ours),
                    "seconds": ans.seconds, "method": "ltl", "error": None}
-            return _settle(out, result, lambda: _values(storm_check_prism(
+            return settle(out, result, lambda: _values(storm_check_prism(
                 prism_path, [prop], constants, timeout=timeout, exact=True)))
         first_error = ans.error
         if ans.error and "not installed" in ans.error:
@@ -325,4 +325,4 @@ def cross_check(result, *, prism_path: str | None = None, constants: str | None 
         out = {"value": v, "value_max": max(vals), "difference": abs(v - ours),
                "seconds": secs, "method": "product-reachability", "error": None,
                "ltl_error": first_error}
-        return _settle(out, result, exact_run)
+        return settle(out, result, exact_run)

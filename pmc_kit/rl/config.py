@@ -19,7 +19,7 @@ from pathlib import Path
 
 from .._io import check_output_dir, read_text
 from ..errors import ConfigError, MissingDependencyError, PmcKitError, SourceError
-from .methods import METHODS, make_args, missing_package, require_method
+from .methods import METHODS, NEEDS, make_args, missing_package, require_method
 
 __all__ = ["load_config", "check_overrides", "preflight", "plain_name", "METRICS", "CONFIG_KEYS"]
 
@@ -102,7 +102,7 @@ def _check_hyper(path, hyper, run_methods) -> None:
                               f"{tuple(METHODS)}")
         if not isinstance(h, dict):
             raise ConfigError(f"{path}: [hyper.{m}] must be a table, got {h!r}")
-        if m not in run_methods and any(missing_package(p) for p in _needs(m)):
+        if m not in run_methods and any(missing_package(p) for p in NEEDS[m]):
             continue  # not run here, and its module cannot be imported to check it
         try:
             args = make_args(m, 1, 0, 0.8, h)
@@ -113,11 +113,6 @@ def _check_hyper(path, hyper, run_methods) -> None:
         types = {f.name: f.type for f in fields(args)}
         for k, v in h.items():
             _typed(path, f"hyper.{m}.{k}", v, types[k])
-
-
-def _needs(method: str) -> tuple[str, ...]:
-    from .methods import NEEDS
-    return NEEDS[method]
 
 
 def load_config(path) -> dict:
