@@ -129,7 +129,7 @@ def test_model_constant_used_nowhere_may_stay_undefined(files):
     d = json.loads(ok("check", walk, 'F "done"', "--const", "N=2", "--json"))
     assert d["model"]["states"] == 3
     assert fails("check", walk, 'F "done"') == \
-        f"{walk}: undefined constant N (give value with --const N=...)"
+        f"{walk}: undefined constant N (give a value with --const N=...)"
 
 
 def test_properties_file_asks_only_for_the_constants_its_properties_use(files, tmp_path):
@@ -144,7 +144,7 @@ def test_properties_file_asks_only_for_the_constants_its_properties_use(files, t
                       ('const int k;\nlabel "l" = x>=k;\n', 'F "l"')]:
         p.write_text(defs + f"P=? [ {use} ]\n")
         assert fails("check", chain, "--props", p, "--const", "N=2,p=0.5") == \
-            f"{p}: undefined constant k, used by the properties (give value with --const k=...)"
+            f"{p}: undefined constant k, used by the properties (give a value with --const k=...)"
         ok("check", chain, "--props", p, "--const", "N=2,p=0.5,k=1")
 
 

@@ -197,7 +197,7 @@ def _set(**kw):
 
 BAD = {
     "not utf-8": (lambda doc: json.dumps(doc).encode()[:40] + b"\xff\xfe" +
-                  json.dumps(doc).encode()[40:], "not UTF-8 text (byte 0xff at byte offset 40)"),
+                  json.dumps(doc).encode()[40:], "not UTF-8 text (byte 0xff at offset 40)"),
     "not json": (lambda doc: '{"format": "pmc_kit-scheduler",\n  "rows": [}',
                  "not valid JSON (line 2, column 12"),
     "no index": (_row(3, index=None), 'row 4 has no "index"'),

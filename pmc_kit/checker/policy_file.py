@@ -40,6 +40,7 @@ import json
 
 import numpy as np
 
+from .._io import read_text
 from ..errors import HoaSyntaxError, PmcKitError, PolicyError
 from ..explicit.mdp import SparseMDP
 from .memory import ChoiceTable, FiniteMemoryPolicy, action_error, resolve_actions, trivial_memory
@@ -118,19 +119,6 @@ def write_scheduler(path: str, product: Product, choices: np.ndarray, *, formula
 
 
 # -- reading -----------------------------------------------------------------------
-def _read_text(path: str) -> str:
-    try:
-        with open(path, "rb") as fh:
-            data = fh.read()
-    except OSError as e:
-        raise PolicyError(f"{path}: cannot read the policy file ({e.strerror})") from None
-    try:
-        return data.decode("utf-8")
-    except UnicodeDecodeError as e:
-        raise PolicyError(f"{path}: not UTF-8 text (byte 0x{data[e.start]:02x} at byte offset "
-                          f"{e.start})") from None
-
-
 def _json_document(path: str, text: str) -> tuple[dict, list, list[str]]:
     """``(meta, rows, where)`` of a JSON policy file."""
     try:
@@ -281,7 +269,7 @@ def read_policy(path: str, model: SparseMDP) -> FiniteMemoryPolicy:
     Every malformed or ill-fitting file raises :class:`~pmc_kit.errors.PolicyError`
     with the file name (and the row).
     """
-    text = _read_text(path)
+    text = read_text(path)
     if str(path).endswith(".csv"):
         meta, rows, where = _csv_document(path, text)
     else:

@@ -419,7 +419,7 @@ def evaluate_constants(decls: Sequence[A.Constant], given: Mapping[str, object],
         s = "s" if len(lacking) > 1 else ""
         used = "" if what == "the model" else f", used by {what}"
         raise ModelError(f"{_where(source)}undefined constant{s} {', '.join(lacking)}{used} "
-                         f"(give value{s} with {option} "
+                         f"(give {'values' if s else 'a value'} with {option} "
                          + ",".join(f"{m}=..." for m in lacking) + ")")
     return values
 

@@ -145,7 +145,7 @@ def test_properties_need_the_model_constants_they_use():
     pr = prog("dtmc const int N; const int K;\n"
               "module m x : [0..N] init 0; [] x<N -> (x'=x+1); [] x=N -> true; endmodule\n")
     # K is used by the property's atom only
-    with pytest.raises(ModelError, match=r"^m.pm: undefined constant K \(give value with "):
+    with pytest.raises(ModelError, match=r"^m.pm: undefined constant K \(give a value with "):
         parse_properties("P=? [ F x=K ]", program=pr, constants={"N": 2})
     (spec,) = parse_properties("P=? [ F x=K ]", program=pr, constants={"N": 2, "K": 1})
     assert spec.constants["K"] == ("int", 1)
