@@ -338,14 +338,18 @@ class _PropKeywords:
         toks = list(stream)
         out = []
         depth = 0
+        bound_end = -1  # index of the last token of a time bound ``<=k``, ``<(expr)``
         for i, tok in enumerate(toks):
             prev = out[-1] if out else None
             nxt = toks[i + 1] if i + 1 < len(toks) else None
             if tok.type == "IDENT":
                 new = self._classify(tok, prev, out[-2] if len(out) > 1 else None, nxt,
-                                     toks[i + 2] if i + 2 < len(toks) else None, depth)
+                                     toks[i + 2] if i + 2 < len(toks) else None, depth,
+                                     bound_end == i - 1)
                 if new is not None:
                     tok = Token.new_borrow_pos(new, tok.value, tok)
+                    if new in ("KW_X", "KW_F", "KW_G", "KW_U", "KW_W", "KW_R"):
+                        bound_end = max(bound_end, self._bound_end(toks, i + 1))
             elif tok.type == "LBRACK":
                 depth += 1
             elif tok.type == "RSQB":
@@ -353,9 +357,23 @@ class _PropKeywords:
             out.append(tok)
         return iter(out)
 
-    def _classify(self, tok, prev, prev2, nxt, nxt2, depth):
+    def _bound_end(self, toks, j: int) -> int:
+        """The index of the last token of a comparison time bound starting at ``j``
+        (``<= k``, ``< (expr)``), or -1: after it, ``X F G`` are operators again."""
+        if j + 1 >= len(toks) or toks[j].type not in ("LE", "LT", "GE", "GT", "EQ"):
+            return -1
+        if toks[j + 1].type != "LPAR":
+            return j + 1
+        level = 0
+        for k in range(j + 1, len(toks)):
+            level += {"LPAR": 1, "RPAR": -1}.get(toks[k].type, 0)
+            if level == 0:
+                return k
+        return -1
+
+    def _classify(self, tok, prev, prev2, nxt, nxt2, depth, after_bound=False):
         v = tok.value
-        ptype = prev.type if prev is not None else None
+        ptype = prev.type if prev is not None and not after_bound else None
         if v in self._P:
             at_start = depth == 0 and (prev is None or ptype in ("SEMICOLON", "RSQB")
                                        or (ptype == "COLON" and prev2 is not None
