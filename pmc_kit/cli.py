@@ -398,7 +398,7 @@ def _check_properties(model, formula, props_file, const, aps, precision, method,
     import time as _time
     from pathlib import Path
 
-    from .checker.ltl import check
+    from .checker.property import check_property, write_property_scheduler
     from .errors import ModelError
     from .prism import build_model, parse_prism, parse_properties, property_labels
     from .prism.props import split_constants
@@ -427,11 +427,10 @@ def _check_properties(model, formula, props_file, const, aps, precision, method,
     for spec in specs:
         t0 = _time.perf_counter()
         labels = property_labels(spec, m, prog, model_consts, extra_labels=extra)
-        res = check(m, spec.path, maximize=spec.maximize_for(m), method=method,
-                    precision=precision, scheduler=sched_file is not None, labels=labels)
+        res = check_property(m, spec, labels, method=method, precision=precision,
+                             scheduler=sched_file is not None)
         if sched_file:
-            from .checker.policy import write_scheduler
-            write_scheduler(sched_file, res.product, res.scheduler, formula=spec.text)
+            write_property_scheduler(sched_file, res, spec)
         what = "P" if m.kind == "dtmc" else spec.query
         row = {"name": spec.name, "property": spec.text, "query": what, "value": res.value,
                "bound": res.bound,

@@ -178,7 +178,8 @@ def cross_check(result, *, prism_path: str | None = None, constants: str | None 
 
     With ``prism_path`` and ``prop`` (the property in PRISM syntax), Storm builds and
     checks the PRISM file itself; if that fails in Storm's LTL path, or when there is
-    no PRISM file, the product's reachability is checked instead.  Returns a dict with
+    no PRISM file, the product's reachability is checked instead (a step-bounded
+    result, which has no product, gets Storm's error).  Returns a dict with
     ``value``, ``difference``, ``seconds``, ``method`` (``"ltl"`` or
     ``"product-reachability"``) and ``error`` (None on success).
     """
@@ -195,7 +196,10 @@ def cross_check(result, *, prism_path: str | None = None, constants: str | None 
         if ans.error and "not installed" in ans.error:
             return {"value": None, "difference": None, "seconds": None, "method": None,
                     "error": ans.error}
-    prod = result.product
+    prod = getattr(result, "product", None)
+    if prod is None:  # a step-bounded result: Storm answers the property itself or nothing
+        err = first_error or "no property text for Storm (propositions given with --ap)"
+        return {"value": None, "difference": None, "seconds": None, "method": None, "error": err}
     with tempfile.TemporaryDirectory(prefix="pmckit-storm-") as d:
         tra, lab = os.path.join(d, "product.tra"), os.path.join(d, "product.lab")
         write_explicit(prod.mdp, {"acc": result.accepting}, tra, lab)

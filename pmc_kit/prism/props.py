@@ -5,9 +5,19 @@ bounded ``P>=0.9 [path]`` (``< <= > >=``; answered true or false), optionally
 named (``"goal": Pmax=? [...]``).  The path formula is LTL with PRISM's operators
 ``X F G U W R``, Boolean ``! & | => <=>`` (and ``? :`` on state formulas), and
 step bounds ``F<=k``, ``F<k``, ``F>=k``, ``F>k``, ``F=k``, ``F[a,b]`` on ``F``,
-``G`` and ``U``, unrolled into nested ``X``.  Its atoms are labels (``"err"``)
-and PRISM expressions over the model's variables, formulas and constants
-(``s1=4``, ``x<=N-2 & y>1``).
+``G`` and ``U`` (windows and semantics: :mod:`pmc_kit.prism.steps`).  Its atoms
+are labels (``"err"``) and PRISM expressions over the model's variables, formulas
+and constants (``s1=4``, ``x<=N-2 & y>1``).
+
+A path that is one step-bounded operator on state formulas, possibly negated
+(``F<=1000 "goal"``, ``!"crash" U[10,20] x=3``, ``!(G<=k "safe")``), is kept as a
+:class:`~pmc_kit.prism.steps.StepBounded` in ``spec.bounded`` (``spec.path`` is
+then None), checked by bounded value iteration for any bound.  A bounded
+operator inside a larger LTL formula (``G ("a" => F<=3 "b")``, ``F<=5 G "a"``) is
+unrolled into nested ``X`` in ``spec.path``, for windows up to
+:data:`MAX_UNROLL` steps in all (more is refused with an error naming the limit).
+A strict bound below one step (``F<0``, ``G<0``, ``U<0``) is an error, as in
+PRISM and Storm.
 
 Precedence is PRISM's and Storm's: Boolean operators bind tighter than temporal
 ones, a prefix operator takes everything to its right up to ``U W R``, ``]`` or
@@ -44,13 +54,16 @@ from . import ast as A
 from .expressions import Scope, compile_expr, evaluate
 from .parse import (LabelRef, PathOp, RawProperty, TimeBound, UnsupportedPropertyError,
                     parse_properties, parse_property)
+from .steps import StepBounded, unroll, unrolled_depth, window_text
 
 __all__ = ["PropertySpec", "parse_properties", "parse_property", "property_labels",
            "is_property", "expr_text", "split_constants", "specs_from_raw",
-           "UnsupportedPropertyError", "MAX_UNROLL"]
+           "UnsupportedPropertyError", "MAX_UNROLL", "StepBounded"]
 
-#: largest step bound that is unrolled into nested X (larger ones are refused)
-MAX_UNROLL = 1000
+#: the most steps that bounded operators nested in a larger LTL formula may unroll
+#: into nested X (summed along a nesting of bounded operators); a path that is a
+#: single bounded operator on state formulas has no such limit
+MAX_UNROLL = 100
 
 _REL = {"<": np.less, "<=": np.less_equal, ">": np.greater, ">=": np.greater_equal}
 
@@ -65,8 +78,14 @@ class PropertySpec:
     bound : None or (op, value)
         ``None`` for ``=?``; else the comparison (``"<" "<=" ">" ">="``) and the
         probability bound, e.g. ``(">=", 0.9)``.
-    path : Formula
-        The path formula as LTL over proposition names (bounded operators unrolled).
+    path : Formula or None
+        The path formula as LTL over proposition names (bounded operators nested in
+        it unrolled into X); None when the path is a single step-bounded operator.
+    bounded : StepBounded or None
+        The path when it is one step-bounded operator on state formulas, possibly
+        negated (checked by bounded value iteration).
+    unrolled : bool
+        Whether ``path`` contains unrolled bounded operators.
     atoms : dict
         Proposition name -> a PRISM expression (:mod:`pmc_kit.prism.ast`) or, for a
         label atom, the label's name (a ``str``).
@@ -82,7 +101,7 @@ class PropertySpec:
 
     kind: str
     bound: tuple[str, float] | None
-    path: Formula
+    path: Formula | None
     atoms: dict
     name: str | None = None
     text: str = ""
@@ -96,6 +115,8 @@ class PropertySpec:
     uses_file_definitions: bool = field(default=False, repr=False)
     file_constants: tuple = field(default=(), repr=False)
     doc: str = field(default="", repr=False)
+    bounded: StepBounded | None = None
+    unrolled: bool = field(default=False, repr=False)
 
     # ------------------------------------------------------------------ queries
     @property
@@ -144,10 +165,15 @@ class PropertySpec:
     def display_name(self) -> str:
         return self.name if self.name is not None else self.text
 
+    def ltl(self) -> Formula:
+        """The path as an LTL formula: :attr:`path`, or the step-bounded operator
+        unrolled into nested X (its size grows with the bound)."""
+        return self.path if self.bounded is None else self.bounded.unroll()
+
     def storm_text(self) -> str:
         """The property in Storm's syntax: its own text when it uses nothing defined
         in the properties file, else a rendering with those definitions inlined."""
-        if not self.uses_file_definitions:
+        if not self.uses_file_definitions and self.bounded is None and not self.unrolled:
             return self.text
         from ..ltl import to_prism
 
@@ -160,7 +186,27 @@ class PropertySpec:
             return "(" + expr_text(self._inline(atom)) + ")"
 
         head = self.kind + ("=?" if self.bound is None else f"{self.bound[0]}{self.bound[1]!r}")
+        if self.bounded is not None:
+            return f"{head} [ {self._storm_bounded(lambda f: to_prism(f, ap_format=fmt))} ]"
         return f"{head} [ {to_prism(self.path, ap_format=fmt)} ]"
+
+    def _storm_bounded(self, show) -> str:
+        """Storm's text of :attr:`bounded`: Storm has no bounded G (``G[w] a`` is
+        ``!F[w] !a``), and its MDP engine wants an upper bound (a window without one
+        goes through Storm's LTL path, chosen by a conjunction with true)."""
+        from ..ltl import Not as _Not
+        b = self.bounded
+        w = window_text(b.lo, b.hi)
+        neg = b.negated
+        if b.op == "G":
+            body, neg = f"F{w} ({show(_Not(b.right))})", not neg
+        elif b.op == "F":
+            body = f"F{w} ({show(b.right)})"
+        else:
+            body = f"({show(b.left)}) U{w} ({show(b.right)})"
+        if neg:
+            body = f"!({body})"
+        return f"({body}) & true" if b.hi is None else body
 
     def storm_query(self, model_kind: str = "mdp") -> str:
         """The ``=?`` question behind the property in Storm's syntax: the property
@@ -260,6 +306,22 @@ def _has_path(e) -> bool:
     return False
 
 
+def _has_temporal(e) -> bool:
+    """Whether an expression tree contains a temporal operator."""
+    stack = [e]
+    while stack:
+        x = stack.pop()
+        if isinstance(x, PathOp):
+            return True
+        if isinstance(x, A.Unary):
+            stack.append(x.arg)
+        elif isinstance(x, A.Binary):
+            stack += (x.left, x.right)
+        elif isinstance(x, A.Ite):
+            stack += (x.cond, x.then, x.other)
+    return False
+
+
 def _label_names(e, out: set) -> None:
     stack = [e]
     while stack:
@@ -339,6 +401,8 @@ class _Converter:
         self.by_expr: dict[A.Expr, str] = {}
         self.labels: set[str] = set()
         self.uses_file = False
+        self.steps = 0          # unrolled steps of the enclosing bounded operators
+        self.unrolled = False   # some bounded operator was unrolled into X
 
     # -- atoms
     def _note_file(self, e) -> None:
@@ -392,22 +456,43 @@ class _Converter:
                              "constants of the properties file, or of the model when the "
                              "parser is given the program)", ident, self.text, self.source)
 
-    def interval(self, b: TimeBound) -> tuple[int, int | None]:
-        """``[lo, hi]`` steps (``hi`` None: unbounded; ``hi < lo``: empty)."""
+    def interval(self, b: TimeBound, op: str = "F") -> tuple[int, int | None]:
+        """``[lo, hi]`` steps (``hi`` None: unbounded above; never empty)."""
         if b.op == "[]":
             lo, hi = self.bound_int(b.low), self.bound_int(b.high)
             if hi < lo:
                 raise _error(f"empty time interval [{lo},{hi}]", b, self.text, self.source)
             return lo, hi
         k = self.bound_int(b.low)
+        if b.op == "<" and k == 0:
+            raise _error(f"the strict time bound {op}<0 admits no step (steps start at 0; "
+                         f"write {op}<=0 for the current state only)", b, self.text, self.source)
         return {"<=": (0, k), "<": (0, k - 1), ">=": (k, None), ">": (k + 1, None),
                 "=": (k, k)}[b.op]
 
     def check_unroll(self, n: int, b) -> None:
         if n > MAX_UNROLL:
-            raise _unsupported(f"time bound {n} is too large: bounded operators are unrolled "
-                               f"into nested X, at most {MAX_UNROLL} steps", b, self.text,
+            raise _unsupported(f"bounded operators inside a larger LTL formula are unrolled "
+                               f"into nested X, at most MAX_UNROLL={MAX_UNROLL} steps in all "
+                               f"(this one needs {n}); a path that is a single bounded "
+                               "operator on state formulas has no limit", b, self.text,
                                self.source)
+
+    # -- the whole path
+    def convert_path(self, e) -> tuple[Formula | None, StepBounded | None]:
+        """The path as LTL, or as one step-bounded operator on state formulas
+        (under any number of negations)."""
+        negated, inner = False, e
+        while isinstance(inner, A.Unary) and inner.op == "!" and _has_path(inner.arg):
+            negated, inner = not negated, inner.arg
+        if (isinstance(inner, PathOp) and inner.bound is not None
+                and inner.op in ("F", "G", "U") and not any(_has_temporal(a) for a in inner.args)):
+            lo, hi = self.interval(inner.bound, inner.op)
+            if hi is not None or lo > 0:
+                args = [self.conv(a) for a in inner.args]
+                left = args[0] if inner.op == "U" else TRUE
+                return None, StepBounded(inner.op, lo, hi, args[-1], left, negated)
+        return self.conv(e), None
 
     # -- formulas
     def conv(self, e) -> Formula:
@@ -432,43 +517,21 @@ class _Converter:
                      "(only !, &, |, =>, <=> and ? : combine them)", e, self.text, self.source)
 
     def temporal(self, e: PathOp) -> Formula:
-        args = [self.conv(a) for a in e.args]
         op, b = e.op, e.bound
-        if b is None:
-            return {"X": X, "F": F, "G": G, "U": U, "W": W, "R": R}[op](*args)
-        if op in ("X", "W", "R"):
+        if b is not None and op in ("X", "W", "R"):
             raise _unsupported(f"time bounds on {op} are not supported (only on F, G and U)",
                                b, self.text, self.source)
-        lo, hi = self.interval(b)
-        self.check_unroll(lo + (0 if hi is None else max(hi - lo, 0)), b)
-        if op in ("F", "G"):
-            # F[lo,hi] a = X^lo (a | X(a | ... )), and dually G with & (empty: false / true)
-            unbounded, join, empty = (F, Or, FALSE) if op == "F" else (G, And, TRUE)
-            a = args[0]
-            if hi is None:
-                f = unbounded(a)
-            elif hi < lo:
-                return empty
-            else:
-                f = a
-                for _ in range(hi - lo):
-                    f = join(a, X(f))
-            for _ in range(lo):
-                f = X(f)
-            return f
-        # U
-        a, c = args
-        if hi is None:
-            f = U(a, c)
-        elif hi < lo:
-            return FALSE
-        else:
-            f = c
-            for _ in range(hi - lo):
-                f = Or(c, And(a, X(f)))
-        for _ in range(lo):
-            f = And(a, X(f))
-        return f
+        if b is not None:
+            lo, hi = self.interval(b, op)
+            steps = self.steps + unrolled_depth(lo, hi)
+            self.check_unroll(steps, b)
+            outer, self.steps = self.steps, steps
+        args = [self.conv(a) for a in e.args]
+        if b is None:
+            return {"X": X, "F": F, "G": G, "U": U, "W": W, "R": R}[op](*args)
+        self.steps = outer
+        self.unrolled |= unrolled_depth(lo, hi) > 0
+        return unroll(op, lo, hi, args[-1], args[0] if op == "U" else TRUE)
 
 
 def _resolve_file_constants(items, text, source, given, prog_consts, formulas):
@@ -544,7 +607,7 @@ def specs_from_raw(items: list, text: str, *, source: str | None = None,
         labels: set[str] = set()
         _label_names(it.path, labels)
         conv.labels = labels
-        path = conv.conv(it.path)
+        path, bounded = conv.convert_path(it.path)
         bound = None
         if it.rel is not None:
             conv._note_file(it.value)
@@ -565,7 +628,8 @@ def specs_from_raw(items: list, text: str, *, source: str | None = None,
                                 formulas=dict(file_formulas), labels=dict(file_labels),
                                 positions=dict(conv.positions),
                                 uses_file_definitions=conv.uses_file,
-                                file_constants=tuple(file_consts), doc=text))
+                                file_constants=tuple(file_consts), doc=text,
+                                bounded=bounded, unrolled=conv.unrolled))
     return out
 
 

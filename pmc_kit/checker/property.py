@@ -1,0 +1,81 @@
+"""One entry point for every parsed PRISM property.
+
+:func:`check_property` answers a :class:`~pmc_kit.prism.PropertySpec`: a path
+that is one step-bounded operator on state formulas goes to bounded value
+iteration (:mod:`.bounded`), any other path (bounded operators nested in it
+unrolled into X) to the LTL product construction (:mod:`.ltl`).  Both results
+have the fields the command line reads: ``value``, ``value_max``,
+``initial_values``, ``lower``, ``upper``, ``bound`` (half the gap between the
+sound bounds; 0 for a bounded window, which is exact up to floating-point
+rounding), ``maximize``, ``sizes()`` and ``seconds``; ``is_bounded`` tells them
+apart.
+"""
+
+from __future__ import annotations
+
+from typing import Mapping
+
+import numpy as np
+
+from ..errors import LimitExceeded, UnsupportedError
+from .bounded import BoundedResult, check_bounded
+from .ltl import check
+from .reach import DEFAULT_PRECISION
+
+__all__ = ["check_property", "write_property_scheduler", "is_bounded", "MAX_AUTOMATON_STATES"]
+
+#: the largest automaton built for a formula with unrolled bounded operators
+MAX_AUTOMATON_STATES = 20000
+
+
+def is_bounded(result) -> bool:
+    """Whether a result of :func:`check_property` came from bounded value iteration."""
+    return isinstance(result, BoundedResult)
+
+
+def check_property(model, spec, labels: Mapping[str, np.ndarray] | None = None, *,
+                   method: str = "topological", precision: float = DEFAULT_PRECISION,
+                   scheduler: bool = False, max_automaton_states: int = MAX_AUTOMATON_STATES):
+    """Check a parsed property on a built model.
+
+    ``labels``: masks of the property's propositions (from
+    :func:`~pmc_kit.prism.property_labels`).  Returns a
+    :class:`~pmc_kit.checker.bounded.BoundedResult` (its ``scheduler`` a
+    step-dependent :class:`~pmc_kit.checker.step_scheduler.StepScheduler`) or a
+    :class:`~pmc_kit.checker.ltl.CheckResult` (a scheduler on the product).
+    ``P=? [...]`` on an MDP is refused, as by PRISM and Storm.  When unrolled
+    bounded operators make the automaton larger than ``max_automaton_states``,
+    :class:`~pmc_kit.errors.UnsupportedError` names the limit.
+    """
+    maximize = spec.maximize_for(model)
+    if spec.bounded is not None:
+        return check_bounded(model, spec, maximize=maximize, labels=labels,
+                             scheduler=scheduler, method=method, precision=precision)
+    dra = None
+    if spec.unrolled:
+        from ..automata import translate
+        from ..ltl import Not
+        phi = spec.path if maximize or model.kind == "dtmc" else Not(spec.path)
+        try:
+            dra = translate(phi, max_states=max_automaton_states)
+        except LimitExceeded as e:
+            raise UnsupportedError(
+                f"{spec.text}: the bounded operators nested in this formula are unrolled "
+                f"into X, and its automaton exceeds the limit of {max_automaton_states} "
+                f"states ({e}); use smaller bounds, or a single bounded operator on state "
+                "formulas, which has no such limit") from None
+    return check(model, spec.path, maximize=maximize, method=method, precision=precision,
+                 scheduler=scheduler, labels=labels, dra=dra)
+
+
+def write_property_scheduler(path: str, result, spec) -> None:
+    """Write the scheduler of a :func:`check_property` result (computed with
+    ``scheduler=True``): a step-dependent one for a bounded property
+    (:func:`~pmc_kit.checker.step_scheduler.write_step_scheduler`), else the
+    finite-memory scheduler on the product."""
+    if is_bounded(result):
+        from .step_scheduler import write_step_scheduler
+        write_step_scheduler(path, result.model, result.scheduler, property_text=spec.text)
+    else:
+        from .policy import write_scheduler
+        write_scheduler(path, result.product, result.scheduler, formula=spec.text)
