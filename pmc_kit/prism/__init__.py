@@ -19,11 +19,13 @@ from .labels import label_mask
 from .parse import parse_expression, parse_prism
 from .props import (PropertySpec, UnsupportedPropertyError, is_property, parse_properties,
                     parse_property, property_labels)
+from .steps import StepBounded
 
 __all__ = ["parse_prism", "parse_expression", "build_model", "build", "BuildResult",
            "load_prism", "resolve_constants", "parse_constants", "info_dict", "Program",
            "build_rewards", "Rewards", "label_mask", "parse_properties", "parse_property",
-           "PropertySpec", "property_labels", "is_property", "UnsupportedPropertyError"]
+           "PropertySpec", "property_labels", "is_property", "UnsupportedPropertyError",
+           "StepBounded"]
 
 
 def parse_constants(spec: str | Mapping[str, object] | None) -> dict[str, object]:

@@ -13,8 +13,9 @@ import numpy as np
 import pytest
 
 from pmc_kit.checker.ltl import check
+from pmc_kit.checker.property import check_property
 from pmc_kit.errors import ModelError, PmcKitError, PrismSyntaxError, SourceError, UnsupportedError
-from pmc_kit.ltl import And, Ap, F, G, Not, Or, U, X, parse_ltl
+from pmc_kit.ltl import And, Ap, F, G, Implies, Not, Or, U, X, parse_ltl
 from pmc_kit.prism import (UnsupportedPropertyError, build_model, is_property, parse_prism,
                            parse_properties, parse_property, property_labels)
 from pmc_kit.prism.props import expr_text
@@ -33,9 +34,7 @@ def _load(path: str):
 
 def _ours(path, spec):
     prog, m = _load(str(path))
-    res = check(m, spec.path, maximize=spec.maximize_for(m),
-                labels=property_labels(spec, m, prog))
-    return res
+    return check_property(m, spec, property_labels(spec, m, prog))
 
 
 # ====================================================================== precedence
@@ -121,18 +120,48 @@ def test_temporal_words_are_names_where_they_cannot_be_operators():
 
 
 def test_bounded_operators_unroll_into_next():
+    # spec.ltl() unrolls a step-bounded path into nested X (the oracle of the tests)
     a, b = Ap("a"), Ap("b")
-    assert parse_property('P=? [ F<=2 "a" ]').path is Or(a, X(Or(a, X(a))))
-    assert parse_property('P=? [ F<3 "a" ]').path is parse_property('P=? [ F<=2 "a" ]').path
-    assert parse_property('P=? [ G<=1 "a" ]').path is And(a, X(a))
-    assert parse_property('P=? [ "a" U<=1 "b" ]').path is Or(b, And(a, X(b)))
-    assert parse_property('P=? [ F>=2 "a" ]').path is X(X(F(a)))
-    assert parse_property('P=? [ F[1,2] "a" ]').path is X(Or(a, X(a)))
-    assert parse_property('P=? [ F=1 "a" ]').path is X(a)
-    assert parse_property('P=? [ "a" U>=1 "b" ]').path is And(a, X(U(a, b)))
-    assert parse_property('const int k = 2; P=? [ F<=k "a" ]').path is Or(a, X(Or(a, X(a))))
-    assert parse_property('P=? [ F<=0 "a" ]').path is a
-    assert parse_property('P=? [ F<0 "a" ]').path is parse_ltl("false")
+    assert parse_property('P=? [ F<=2 "a" ]').ltl() is Or(a, X(Or(a, X(a))))
+    assert parse_property('P=? [ F<3 "a" ]').ltl() is parse_property('P=? [ F<=2 "a" ]').ltl()
+    assert parse_property('P=? [ G<=1 "a" ]').ltl() is And(a, X(a))
+    assert parse_property('P=? [ "a" U<=1 "b" ]').ltl() is Or(b, And(a, X(b)))
+    assert parse_property('P=? [ F>=2 "a" ]').ltl() is X(X(F(a)))
+    assert parse_property('P=? [ F[1,2] "a" ]').ltl() is X(Or(a, X(a)))
+    assert parse_property('P=? [ F=1 "a" ]').ltl() is X(a)
+    assert parse_property('P=? [ "a" U>=1 "b" ]').ltl() is And(a, X(U(a, b)))
+    assert parse_property('const int k = 2; P=? [ F<=k "a" ]').ltl() is Or(a, X(Or(a, X(a))))
+    assert parse_property('P=? [ F<=0 "a" ]').ltl() is a
+    assert parse_property('P=? [ !(F<=0 "a") ]').ltl() is Not(a)
+    # nested in a larger formula: unrolled in spec.path
+    s = parse_property('P=? [ G ("a" => F<=1 "b") ]')
+    assert s.bounded is None and s.unrolled and s.path is G(Implies(a, Or(b, X(b))))
+    assert parse_property('P=? [ F<=2 G "a" ]').path is Or(G(a), X(Or(G(a), X(G(a)))))
+    assert parse_property('P=? [ F>=0 "a" ]').path is F(a)
+
+
+def test_step_bounded_paths():
+    from pmc_kit.prism import StepBounded
+    a, b = Ap("a"), Ap("b")
+    cases = {
+        'P=? [ F<=7 "a" ]': StepBounded("F", 0, 7, a),
+        'P=? [ F<7 "a" ]': StepBounded("F", 0, 6, a),
+        'P=? [ F>=7 "a" ]': StepBounded("F", 7, None, a),
+        'P=? [ F>7 "a" ]': StepBounded("F", 8, None, a),
+        'P=? [ F>0 "a" ]': StepBounded("F", 1, None, a),
+        'P=? [ F=7 "a" ]': StepBounded("F", 7, 7, a),
+        'P=? [ F=0 "a" ]': StepBounded("F", 0, 0, a),
+        'P=? [ F[0,0] "a" ]': StepBounded("F", 0, 0, a),
+        'P=? [ F[2,9] "a" ]': StepBounded("F", 2, 9, a),
+        'P=? [ G<=10000000 "a" ]': StepBounded("G", 0, 10**7, a),
+        'P=? [ "a" U[3,4] "b" ]': StepBounded("U", 3, 4, b, a),
+        'P=? [ !("a" | "b") U>=2 "b" ]': StepBounded("U", 2, None, b, Not(Or(a, b))),
+        'P=? [ !(F<=3 "a") ]': StepBounded("F", 0, 3, a, negated=True),
+        'P=? [ !!(G=3 "a") ]': StepBounded("G", 3, 3, a),
+    }
+    for text, want in cases.items():
+        s = parse_property(text)
+        assert s.path is None and s.bounded == want, text
 
 
 def test_kind_bound_and_direction():
@@ -160,13 +189,13 @@ def test_properties_file_with_comments_names_constants():
     assert specs[0].text == 'Pmax=? [ F<=k "T" ]'
     assert specs[2].bound == (">=", 0.5)
     assert specs[0].uses_file_definitions and not specs[1].uses_file_definitions
-    assert specs[0].storm_text() == 'Pmax=? [ "T" | (X ("T" | (X ("T" | (X "T"))))) ]'
+    assert specs[0].storm_text() == 'Pmax=? [ F<=3 ("T") ]'
     assert specs[1].line == 5 and specs[3].line == 5
 
 
 def test_undefined_property_constant_from_the_outside():
     specs = parse_properties('const int k; P=? [ F<=k "a" ]', constants={"k": 1})
-    assert specs[0].path is Or(Ap("a"), X(Ap("a")))
+    assert specs[0].ltl() is Or(Ap("a"), X(Ap("a")))
     with pytest.raises(ModelError, match="undefined constant k"):
         parse_properties('const int k; P=? [ F<=k "a" ]')
 
@@ -205,7 +234,11 @@ BAD = [
     ('Pmax=? [ F "a" {x=1} ]', UnsupportedPropertyError, 1, 16, "filters"),
     ('P=? [ X<=2 "a" ]', UnsupportedPropertyError, 1, 8, "time bounds on X"),
     ('P=? [ "a" W<=2 "b" ]', UnsupportedPropertyError, 1, 12, "time bounds on W"),
-    ('P=? [ F<=5000 "a" ]', UnsupportedPropertyError, 1, 8, "too large"),
+    ('P=? [ F (F<=5000 "a") ]', UnsupportedPropertyError, 1, 11, "MAX_UNROLL=100"),
+    ('P=? [ F<0 "a" ]', PrismSyntaxError, 1, 8, "strict time bound F<0"),
+    ('P=? [ G<0 "a" ]', PrismSyntaxError, 1, 8, "strict time bound G<0"),
+    ('P=? [ "a" U<0 "b" ]', PrismSyntaxError, 1, 12, "strict time bound U<0"),
+    ('P=? [ G ("a" => F<(0) "b") ]', PrismSyntaxError, 1, 18, "strict time bound F<0"),
     ('P=? [ F[5,2] "a" ]', PrismSyntaxError, 1, 8, "empty time interval"),
     ('const int k = 1; const int k = 2; P=? [ F "a" ]', PrismSyntaxError, 1, 28, "already"),
 ]
@@ -446,7 +479,7 @@ def test_shipped_properties_files(props, model):
     assert len(specs) >= 7 and all(s.name for s in specs)
     got = {}
     for s in specs:
-        res = check(m, s.path, maximize=s.maximize_for(m), labels=property_labels(s, m, prog))
+        res = check_property(m, s, property_labels(s, m, prog))
         got[s.name] = res.value if s.is_query else s.holds(res.initial_values)
     if model == "die.prism":
         assert got["six"] == pytest.approx(1 / 6) and got["six_expr"] == pytest.approx(1 / 6)
