@@ -230,7 +230,7 @@ def _run_phase(S, x: np.ndarray, ph: _Phase, maximize: bool, rec: _Recorder | No
             break
         if done > 1 and y_new.tobytes() == y.tobytes():
             break  # bitwise a fixed point: every later iterate is the same
-        if cycles and done > 1:
+        if cycles:  # iterates from the first on (where the other states are fixed)
             if saved is not None and y_new.tobytes() == saved:
                 remaining %= done - saved_at  # a period: skip all whole periods
                 cycles = False

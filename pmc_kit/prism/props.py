@@ -64,6 +64,9 @@ __all__ = ["PropertySpec", "parse_properties", "parse_property", "property_label
 #: into nested X (summed along a nesting of bounded operators); a path that is a
 #: single bounded operator on state formulas has no such limit
 MAX_UNROLL = 100
+# the deepest unrolled formula (operators on a path from the root): the recursive
+# automaton construction and printers stay far from Python's recursion limit
+_MAX_HEIGHT = 2 * MAX_UNROLL + 10
 
 _REL = {"<": np.less, "<=": np.less_equal, ">": np.greater, ">=": np.greater_equal}
 
@@ -192,8 +195,10 @@ class PropertySpec:
 
     def _storm_bounded(self, show) -> str:
         """Storm's text of :attr:`bounded`: Storm has no bounded G (``G[w] a`` is
-        ``!F[w] !a``), and its MDP engine wants an upper bound (a window without one
-        goes through Storm's LTL path, chosen by a conjunction with true)."""
+        ``!F[w] !a``); its MDP engine wants an upper bound, and its bounded-until
+        engine counts a start in ``b`` as success for ``a U[lo,hi] b`` with ``lo > 0``
+        even where ``a`` fails; such windows go through Storm's LTL path (chosen by
+        a conjunction with true), which has PRISM's semantics."""
         from ..ltl import Not as _Not
         b = self.bounded
         w = window_text(b.lo, b.hi)
@@ -206,7 +211,8 @@ class PropertySpec:
             body = f"({show(b.left)}) U{w} ({show(b.right)})"
         if neg:
             body = f"!({body})"
-        return f"({body}) & true" if b.hi is None else body
+        lltl = b.hi is None or (b.op == "U" and b.lo > 0 and b.left is not TRUE)
+        return f"({body}) & true" if lltl else body
 
     def storm_query(self, model_kind: str = "mdp") -> str:
         """The ``=?`` question behind the property in Storm's syntax: the property
@@ -531,7 +537,14 @@ class _Converter:
             return {"X": X, "F": F, "G": G, "U": U, "W": W, "R": R}[op](*args)
         self.steps = outer
         self.unrolled |= unrolled_depth(lo, hi) > 0
-        return unroll(op, lo, hi, args[-1], args[0] if op == "U" else TRUE)
+        f = unroll(op, lo, hi, args[-1], args[0] if op == "U" else TRUE)
+        if f.height > _MAX_HEIGHT:
+            raise _unsupported(f"bounded operators inside a larger LTL formula are unrolled "
+                               f"into nested X; this one nests {f.height} operators, more "
+                               f"than the {_MAX_HEIGHT} the automaton construction takes "
+                               f"(MAX_UNROLL={MAX_UNROLL} steps of F or G; U needs more per "
+                               "step)", b, self.text, self.source)
+        return f
 
 
 def _resolve_file_constants(items, text, source, given, prog_consts, formulas):
