@@ -54,7 +54,7 @@ from . import ast as A
 from .expressions import Scope, compile_expr, evaluate
 from .parse import (LabelRef, PathOp, RawProperty, TimeBound, UnsupportedPropertyError,
                     parse_properties, parse_property)
-from .steps import StepBounded, unroll, unrolled_depth, window_text
+from .steps import StepBounded, storm_path, unroll, unrolled_depth
 
 __all__ = ["PropertySpec", "parse_properties", "parse_property", "property_labels",
            "is_property", "expr_text", "split_constants", "specs_from_raw",
@@ -190,29 +190,8 @@ class PropertySpec:
 
         head = self.kind + ("=?" if self.bound is None else f"{self.bound[0]}{self.bound[1]!r}")
         if self.bounded is not None:
-            return f"{head} [ {self._storm_bounded(lambda f: to_prism(f, ap_format=fmt))} ]"
+            return f"{head} [ {storm_path(self.bounded, lambda f: to_prism(f, ap_format=fmt))} ]"
         return f"{head} [ {to_prism(self.path, ap_format=fmt)} ]"
-
-    def _storm_bounded(self, show) -> str:
-        """Storm's text of :attr:`bounded`: Storm has no bounded G (``G[w] a`` is
-        ``!F[w] !a``); its MDP engine wants an upper bound, and its bounded-until
-        engine counts a start in ``b`` as success for ``a U[lo,hi] b`` with ``lo > 0``
-        even where ``a`` fails; such windows go through Storm's LTL path (chosen by
-        a conjunction with true), which has PRISM's semantics."""
-        from ..ltl import Not as _Not
-        b = self.bounded
-        w = window_text(b.lo, b.hi)
-        neg = b.negated
-        if b.op == "G":
-            body, neg = f"F{w} ({show(_Not(b.right))})", not neg
-        elif b.op == "F":
-            body = f"F{w} ({show(b.right)})"
-        else:
-            body = f"({show(b.left)}) U{w} ({show(b.right)})"
-        if neg:
-            body = f"!({body})"
-        lltl = b.hi is None or (b.op == "U" and b.lo > 0 and b.left is not TRUE)
-        return f"({body}) & true" if lltl else body
 
     def storm_query(self, model_kind: str = "mdp") -> str:
         """The ``=?`` question behind the property in Storm's syntax: the property

@@ -35,7 +35,7 @@ from dataclasses import dataclass
 
 from ..ltl import FALSE, TRUE, And, F, Formula, G, Not, Or, U, X
 
-__all__ = ["StepBounded", "unroll", "window_text", "unrolled_depth"]
+__all__ = ["StepBounded", "unroll", "window_text", "unrolled_depth", "storm_path"]
 
 
 def window_text(lo: int, hi: int | None) -> str:
@@ -138,3 +138,26 @@ class StepBounded:
         else:
             s = f"{self.op}{b} ({self.right})"
         return f"!({s})" if self.negated else s
+
+
+def storm_path(b: StepBounded, show) -> str:
+    """Storm's text of a step-bounded path (``show`` renders a state formula).
+
+    Storm has no bounded G (``G[w] a`` is written ``!F[w] !a``); its MDP engine
+    wants an upper bound; and its bounded-until engine counts a start in ``b`` as
+    success for ``a U[lo,hi] b`` with ``lo > 0`` even where ``a`` fails.  Such
+    windows go through Storm's LTL path (chosen by a conjunction with true),
+    which has PRISM's semantics.
+    """
+    w = window_text(b.lo, b.hi)
+    neg = b.negated
+    if b.op == "G":
+        body, neg = f"F{w} ({show(Not(b.right))})", not neg
+    elif b.op == "F":
+        body = f"F{w} ({show(b.right)})"
+    else:
+        body = f"({show(b.left)}) U{w} ({show(b.right)})"
+    if neg:
+        body = f"!({body})"
+    ltl = b.hi is None or (b.op == "U" and b.lo > 0 and b.left is not TRUE)
+    return f"({body}) & true" if ltl else body

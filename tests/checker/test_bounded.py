@@ -244,3 +244,31 @@ def test_step_scheduler_file_errors(tmp_path):
     f.write_text('{"format": "pmc_kit-scheduler", "version": 2, "memory": {"kind": "automaton"}}')
     with pytest.raises(ModelError, match="not a pmc_kit step scheduler"):
         read_step_scheduler(str(f), m)
+
+
+NESTED = ['G (!"a" | F<=2 "b")', 'F<=3 (G "a")', '(F<=2 "a") & (G !"c")', 'X (F<=2 "a")',
+          'F ("b" & X (F<=2 "a"))', '(F "a") & ("b" U<=2 "c")', 'F<=2 "a" & G !"c"',
+          '(F[1,3] "a") | (G "b")']
+
+
+@storm
+def test_nested_bounded_operators_against_storm(tmp_path):
+    # Storm reads these texts itself (its LTL path); we unroll them into X
+    rng = random.Random(3)
+    cases = []
+    for i in range(6):
+        kind = "dtmc" if i % 2 else "mdp"
+        path = tmp_path / f"n{i}.prism"
+        path.write_text(to_prism_text(random_model(rng, kind=kind, max_states=6)))
+        prog = parse_prism(path.read_text(), source=str(path))
+        m = build_model(prog)
+        for f in NESTED:
+            head = "P=?" if kind == "dtmc" else rng.choice(["Pmax=?", "Pmin=?"])
+            spec = parse_properties(f"{head} [ {f} ]", program=prog)[0]
+            assert spec.bounded is None and spec.unrolled
+            cases.append((path, prog, m, spec))
+    answers = _storm([{"path": str(p), "prop": s.text, "exact": True} for p, _, _, s in cases])
+    for (p, prog, m, spec), ans in zip(cases, answers):
+        assert ans["error"] is None, (spec.text, ans["error"])
+        assert _ours(m, prog, spec, precision=1e-12).value == pytest.approx(ans["value"],
+                                                                            abs=1e-9), spec.text
