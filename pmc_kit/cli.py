@@ -562,6 +562,7 @@ def _check_properties(model, formula, props_file, const, aps, precision, method,
     import time as _time
 
     from ._io import read_text
+    from .checker.property import write_property_scheduler
     from .checker.sweep import check_sweep, property_row
     from .errors import ModelError
     from .prism import build_model, constant_sweep
@@ -613,9 +614,7 @@ def _check_properties(model, formula, props_file, const, aps, precision, method,
                                 extra_labels=extra, scheduler=sched_file is not None,
                                 storm=storm_args)
         if sched_file:
-            from .checker.policy import write_scheduler
-            write_scheduler(sched_file, res.product, res.scheduler, formula=spec.text,
-                            query="P" if m.kind == "dtmc" else spec.query)
+            write_property_scheduler(sched_file, res, spec)
         rows.append(row)
     total = _time.perf_counter() - t_start
     if as_json:

@@ -22,6 +22,7 @@ from ..prism.ast import Program
 from ..prism.constants import ConstantSweep, format_constants, format_value
 from ..prism.props import PropertySpec, specs_from_raw
 from .ltl import CheckResult, check
+from .property import check_property, is_bounded
 from .storm import cross_check
 
 __all__ = ["property_row", "info_sweep", "check_sweep", "sweep_table", "info_table"]
@@ -54,9 +55,10 @@ def property_row(model, spec: PropertySpec, program: Program | None, constants=N
     labels = property_labels(spec, model, program, constants, extra_labels=extra_labels)
     maximize = spec.maximize_for(model)
     key = (spec.path, maximize)
-    res = check(model, spec.path, maximize=maximize, method=method, precision=precision,
-                scheduler=scheduler, labels=labels, dra=None if dras is None else dras.get(key))
-    if dras is not None:
+    res = check_property(model, spec, labels, method=method, precision=precision,
+                         scheduler=scheduler,
+                         dra=None if dras is None or spec.path is None else dras.get(key))
+    if dras is not None and not is_bounded(res):
         dras[key] = res.product.dra
     what = "P" if model.kind == "dtmc" else spec.query
     row = {"name": spec.name, "property": spec.text, **_result(res, what),
