@@ -31,7 +31,7 @@ import numpy as np
 import numpy.ma  # noqa: F401
 
 from .alphabet import letter_of
-from .graph import nontrivial_sccs, scc_labels
+from .graph import backward_reachable, nontrivial_sccs, reachable, scc_labels, table_edges
 
 __all__ = ["DRA"]
 
@@ -153,9 +153,7 @@ class DRA:
 
     def num_edges(self) -> int:
         """Number of distinct ``(source, target)`` pairs (as Spot counts edges)."""
-        n = self.num_states
-        src = np.repeat(np.arange(n, dtype=np.int64), self.num_letters)
-        return int(np.unique(src * n + self.delta.reshape(-1)).size)
+        return int(table_edges(self.delta)[0].size)
 
     def __repr__(self) -> str:
         return (f"DRA(aps={self.aps!r}, states={self.num_states}, "
@@ -253,31 +251,19 @@ class DRA:
     def trim(self) -> "DRA":
         """Drop unreachable states; renumber in BFS order (letters increasing)."""
         n = self.num_states
-        order = [self.init]
-        index = [-1] * n
-        index[self.init] = 0
-        i = 0
-        dl = self.delta.tolist()
-        while i < len(order):
-            for t in dl[order[i]]:
-                if index[t] < 0:
-                    index[t] = len(order)
-                    order.append(t)
-            i += 1
+        order = reachable(n, self.delta.tolist(), [self.init])
         if len(order) == n and all(q == i for i, q in enumerate(order)):
             # already trimmed: the same content (arrays are read-only, so shared)
             return DRA._shared(self.aps, self.delta, 0, self.fin, self.inf, self.name)
         order_a = np.array(order, dtype=np.int64)
-        d = np.array(index, dtype=np.int64)[self.delta[order_a]]
+        index = np.full(n, -1, dtype=np.int64)
+        index[order_a] = np.arange(len(order), dtype=np.int64)
+        d = index[self.delta[order_a]]
         return DRA(self.aps, d, 0, self.fin[:, order_a], self.inf[:, order_a], name=self.name)
 
     # ------------------------------------------------------------ reduction
     def _edges(self):
-        n = self.num_states
-        src = np.repeat(np.arange(n, dtype=np.int64), self.num_letters)
-        dst = self.delta.reshape(-1).astype(np.int64)
-        e = np.unique(src * n + dst)
-        return e // n, e % n
+        return table_edges(self.delta)
 
     def good_states(self) -> np.ndarray:
         """``good[i, q]``: q lies in a Fin_i-free cycle that visits Inf_i."""
@@ -307,18 +293,8 @@ class DRA:
         lab = scc_labels(n, src, dst)
         good = self._good(src, dst, lab)
         anygood = good.any(axis=0)
-        # states that can reach a good state (backward reachability)
-        live = anygood.copy()
-        preds: list[list[int]] = [[] for _ in range(n)]
-        for s, t in zip(src.tolist(), dst.tolist()):
-            preds[t].append(s)
-        stack = [int(q) for q in np.flatnonzero(live)]
-        while stack:
-            q = stack.pop()
-            for p in preds[q]:
-                if not live[p]:
-                    live[p] = True
-                    stack.append(p)
+        # states that can reach a good state
+        live = backward_reachable(n, src, dst, anygood)
         fin = np.zeros_like(self.fin)
         inf = self.inf & good
         # Fin_i on an SCC where pair i is useful: everything outside the good part

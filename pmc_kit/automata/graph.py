@@ -1,4 +1,5 @@
-"""Small graph helpers (strongly connected components, reachability).
+"""Graph algorithms on automata: strongly connected components, forward and backward
+reachability, the edges of a transition table.
 
 Most graphs here are tiny (automata of LTL tasks); they are handled in plain
 Python, and scipy is imported only when a large graph comes along.
@@ -8,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["scc_labels", "reachable", "nontrivial_sccs"]
+__all__ = ["scc_labels", "nontrivial_sccs", "reachable", "backward_reachable", "table_edges"]
 
 #: graphs with ``nodes + edges`` at most this are decomposed in pure Python
 #: (most automata here are tiny, and scipy's fixed cost per call dominates there)
@@ -100,22 +101,66 @@ def nontrivial_sccs(n: int, src, dst, lab: np.ndarray | None = None) -> np.ndarr
     return out
 
 
-def reachable(n: int, succ: list, roots) -> list[int]:
-    """Nodes reachable from ``roots`` by ``succ[node] -> iterable``, in BFS order."""
+def reachable(n: int, succ, roots) -> list[int]:
+    """Nodes reachable from ``roots`` by ``succ[node] -> iterable``, in breadth-first order.
+
+    The roots come first (in their order, repeats dropped), then every node in the
+    order it is first met, successors in the order ``succ`` lists them.
+    """
     seen = [False] * n
     order = []
-    stack = []
     for r in roots:
         if not seen[r]:
             seen[r] = True
             order.append(r)
-            stack.append(r)
     i = 0
     while i < len(order):
-        u = order[i]
-        i += 1
-        for v in succ[u]:
+        for v in succ[order[i]]:
             if not seen[v]:
                 seen[v] = True
                 order.append(v)
+        i += 1
     return order
+
+
+def backward_reachable(n: int, src, dst, targets: np.ndarray) -> np.ndarray:
+    """``bool[n]``: the nodes from which some node of the mask ``targets`` is reachable
+    by the edges ``src[i] -> dst[i]`` (the targets included)."""
+    targets = np.asarray(targets, dtype=bool)
+    if not targets.any():
+        return targets.copy()
+    src = np.asarray(src, dtype=np.int64)
+    dst = np.asarray(dst, dtype=np.int64)
+    if n + len(src) <= _SMALL_GRAPH:
+        preds: list[list[int]] = [[] for _ in range(n)]
+        for s, d in zip(src.tolist(), dst.tolist()):
+            preds[d].append(s)
+        seen = targets.tolist()
+        stack = np.flatnonzero(targets).tolist()
+        while stack:
+            for p in preds[stack.pop()]:
+                if not seen[p]:
+                    seen[p] = True
+                    stack.append(p)
+        return np.array(seen, dtype=bool)
+    from scipy.sparse import csr_matrix
+    from scipy.sparse.csgraph import breadth_first_order
+    # reverse graph plus a virtual root pointing to the targets
+    root = n
+    ts = np.flatnonzero(targets)
+    rs = np.concatenate([dst, np.full(ts.size, root, dtype=np.int64)])
+    rd = np.concatenate([src, ts])
+    m = csr_matrix((np.ones(rs.size, dtype=np.int8), (rs, rd)), shape=(n + 1, n + 1))
+    order = breadth_first_order(m, root, directed=True, return_predecessors=False)
+    out = np.zeros(n + 1, dtype=bool)
+    out[order] = True
+    return out[:n]
+
+
+def table_edges(delta: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The distinct edges ``(src, dst)`` (``int64``, sorted) of a complete transition
+    table ``delta[q, letter]``."""
+    n, L = delta.shape
+    src = np.repeat(np.arange(n, dtype=np.int64), L)
+    e = np.unique(src * n + delta.reshape(-1))
+    return e // n, e % n

@@ -24,7 +24,7 @@ from typing import Iterable, Sequence
 import numpy as np
 
 from .alphabet import full_guard, letter_of
-from .graph import nontrivial_sccs, scc_labels
+from .graph import backward_reachable, nontrivial_sccs, reachable, scc_labels
 
 __all__ = ["NBA"]
 
@@ -168,35 +168,11 @@ class NBA:
         """
         n = self.num_states
         lab, acc, _ = self.scc_info()
-        live = np.zeros(n, dtype=bool)
-        for q in range(n):
-            if acc[lab[q]]:
-                live[q] = True
-        preds: list[list[int]] = [[] for _ in range(n)]
-        for q, es in enumerate(self.edges):
-            for _, d, _ in es:
-                preds[d].append(q)
-        stack = [q for q in range(n) if live[q]]
-        while stack:
-            q = stack.pop()
-            for p in preds[q]:
-                if not live[p]:
-                    live[p] = True
-                    stack.append(p)
-        order: list[int] = []
-        index = {}
-        for q in self.init:
-            if live[q] and q not in index:
-                index[q] = len(order)
-                order.append(q)
-        i = 0
-        while i < len(order):
-            q = order[i]
-            for g, d, a in self.edges[q]:
-                if live[d] and d not in index:
-                    index[d] = len(order)
-                    order.append(d)
-            i += 1
+        src, dst = self._edge_arrays()
+        live = backward_reachable(n, src, dst, acc[lab]).tolist()
+        succ = [[d for _, d, _ in es if live[d]] for es in self.edges]
+        order = reachable(n, succ, [q for q in self.init if live[q]])
+        index = {q: i for i, q in enumerate(order)}
         edges = []
         for q in order:
             lst = []

@@ -25,7 +25,7 @@ import time
 import numpy as np
 
 from .dra import DRA
-from .graph import _SMALL_GRAPH, nontrivial_sccs, scc_labels
+from .graph import backward_reachable, nontrivial_sccs, scc_labels
 
 __all__ = ["inclusion_matrix", "equivalent", "merge_equivalent_states"]
 
@@ -70,36 +70,6 @@ def _product_edges(d1: DRA, d2: DRA):
     return q1, q2, e // N, e % N
 
 
-def _backward(N: int, src, dst, targets: np.ndarray) -> np.ndarray:
-    """Mask of the nodes from which some target is reachable (targets included)."""
-    if not targets.any():
-        return targets.copy()
-    if N + len(src) <= _SMALL_GRAPH:
-        preds: list[list[int]] = [[] for _ in range(N)]
-        for s, d in zip(src.tolist(), dst.tolist()):
-            preds[d].append(s)
-        seen = targets.tolist()
-        stack = np.flatnonzero(targets).tolist()
-        while stack:
-            for p in preds[stack.pop()]:
-                if not seen[p]:
-                    seen[p] = True
-                    stack.append(p)
-        return np.array(seen, dtype=bool)
-    from scipy.sparse import csr_matrix
-    from scipy.sparse.csgraph import breadth_first_order
-    # reverse graph plus a virtual root pointing to the targets
-    root = N
-    ts = np.flatnonzero(targets)
-    rs = np.concatenate([dst, np.full(ts.size, root, dtype=np.int64)])
-    rd = np.concatenate([src, ts])
-    m = csr_matrix((np.ones(rs.size, dtype=np.int8), (rs, rd)), shape=(N + 1, N + 1))
-    order = breadth_first_order(m, root, directed=True, return_predecessors=False)
-    out = np.zeros(N + 1, dtype=bool)
-    out[order] = True
-    return out[:N]
-
-
 def inclusion_matrix(d1: DRA, d2: DRA) -> np.ndarray:
     """``M[q1, q2]``: ``L(d1 from q1) ⊆ L(d2 from q2)`` (same APs)."""
     if d1.aps != d2.aps:
@@ -115,7 +85,7 @@ def inclusion_matrix(d1: DRA, d2: DRA) -> np.ndarray:
         if not inf_i.any():
             continue
         bad |= _streett_good(~d1.fin[i][q1], src, dst, streett + [(allv, inf_i)])
-    return ~_backward(N, src, dst, bad).reshape(n1, n2)
+    return ~backward_reachable(N, src, dst, bad).reshape(n1, n2)
 
 
 def _included(d1: DRA, d2: DRA) -> bool:

@@ -11,7 +11,6 @@ import pytest
 
 import pmc_kit.automata.dra as dra_mod
 import pmc_kit.automata.graph as graph_mod
-import pmc_kit.automata.reduce as reduce_mod
 from pmc_kit.automata import DRA, NBA, to_hoa, translate
 from pmc_kit.automata.safra import _letter_groups
 
@@ -63,10 +62,10 @@ def test_backward_reachability_small_path(monkeypatch):
         src = rng.integers(0, N, e).astype(np.int64)
         dst = rng.integers(0, N, e).astype(np.int64)
         targets = rng.random(N) < 0.1
-        fast = reduce_mod._backward(N, src, dst, targets)
+        fast = graph_mod.backward_reachable(N, src, dst, targets)
         with monkeypatch.context() as m:
-            m.setattr(reduce_mod, "_SMALL_GRAPH", -1)
-            slow = reduce_mod._backward(N, src, dst, targets)
+            m.setattr(graph_mod, "_SMALL_GRAPH", -1)
+            slow = graph_mod.backward_reachable(N, src, dst, targets)
         assert fast.dtype == slow.dtype == bool and np.array_equal(fast, slow)
 
 
