@@ -31,6 +31,7 @@ import numpy as np
 import numpy.ma  # noqa: F401
 
 from .alphabet import letter_of
+from .emptiness import accepting_cycle_states
 from .graph import backward_reachable, nontrivial_sccs, reachable, scc_labels, table_edges
 
 __all__ = ["DRA"]
@@ -265,33 +266,14 @@ class DRA:
     def _edges(self):
         return table_edges(self.delta)
 
-    def good_states(self) -> np.ndarray:
-        """``good[i, q]``: q lies in a Fin_i-free cycle that visits Inf_i."""
-        src, dst = self._edges()
-        return self._good(src, dst, scc_labels(self.num_states, src, dst))
-
-    def _good(self, src, dst, lab) -> np.ndarray:
-        """:meth:`good_states` from the edges and their SCC labels."""
-        n = self.num_states
-        same = lab[src] == lab[dst]
-        good = np.zeros((self.num_pairs, n), dtype=bool)
-        for i in range(self.num_pairs):
-            ok = same & ~self.fin[i][src] & ~self.fin[i][dst]
-            s2, d2 = src[ok], dst[ok]
-            lab2 = scc_labels(n, s2, d2)
-            cyc = nontrivial_sccs(n, s2, d2, lab2) & ~self.fin[i]
-            hit = np.zeros(int(lab2.max()) + 1, dtype=bool)
-            hit[lab2[cyc & self.inf[i]]] = True
-            good[i] = cyc & hit[lab2]
-        return good
-
     @_memo
     def _normalise(self) -> "DRA":
         """Normalise marks, merge empty-language states, reduce the pairs."""
         n = self.num_states
         src, dst = self._edges()
         lab = scc_labels(n, src, dst)
-        good = self._good(src, dst, lab)
+        same = lab[src] == lab[dst]
+        good = accepting_cycle_states(self, edges=(src[same], dst[same]))
         anygood = good.any(axis=0)
         # states that can reach a good state
         live = backward_reachable(n, src, dst, anygood)
@@ -451,7 +433,9 @@ class DRA:
 
     # --------------------------------------------------------------- queries
     def is_empty(self) -> bool:
-        return not self.good_states().any()
+        """Whether no state lies on an accepting cycle (for a trimmed automaton: whether
+        the language is empty)."""
+        return not accepting_cycle_states(self).any()
 
     def is_deterministic_buchi(self) -> bool:
         """One pair with empty Fin (after normalisation)."""

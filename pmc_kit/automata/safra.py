@@ -68,6 +68,7 @@ import numpy as np
 from ..errors import LimitExceeded
 from .alphabet import guard_letters
 from .dra import DRA
+from .emptiness import accepting_cycle_states
 from .nba import NBA
 
 __all__ = ["determinize", "safra", "dba_to_dra", "weak_to_dra", "SafraLimits"]
@@ -294,7 +295,7 @@ def _as_dcw(d: DRA) -> DRA | None:
         return DRA(d.aps, d.delta, d.init, np.ones((1, d.num_states), bool),
                    np.ones((1, d.num_states), bool))
     if d.num_pairs == 1:
-        good = d.good_states()[0]
+        good = accepting_cycle_states(d, 0)
         # co-Büchi iff every cycle avoiding Fin is accepting: Inf can be widened
         # to all states outside Fin when no Fin-free cycle misses Inf
         widened = DRA(d.aps, d.delta, d.init, d.fin | ~good, np.ones_like(d.inf))

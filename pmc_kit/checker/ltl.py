@@ -29,6 +29,7 @@ from typing import Literal, Mapping
 import numpy as np
 
 from .._arrays import unique
+from ..automata.emptiness import accepting_cycle_states
 from ..explicit.mdp import SparseMDP
 from .graph import bottom_sccs, exists_reach, structure
 from .mec import mec_decomposition
@@ -105,29 +106,6 @@ class CheckResult:
         return {(int(s), int(q)): int(c) for s, q, c in zip(p.orig_s, p.orig_q, ch)}
 
 
-def _cycle_candidates(dra, i: int) -> np.ndarray:
-    """``bool[Q]``: automaton states that lie on a cycle avoiding ``Fin_i`` through an
-    ``Inf_i`` state (any letters).  An accepting component of pair ``i`` projects onto
-    such a cycle, so only product states with these automaton states can be in one."""
-    import scipy.sparse as sp
-    from scipy.sparse.csgraph import connected_components
-
-    delta = np.asarray(dra.delta)
-    Q, L = delta.shape
-    fin, inf = np.asarray(dra.fin[i], bool), np.asarray(dra.inf[i], bool)
-    src = np.repeat(np.arange(Q), L)
-    dst = delta.reshape(-1).astype(np.int64)
-    keep = ~fin[src] & ~fin[dst]
-    src, dst = src[keep], dst[keep]
-    G = sp.csr_matrix((np.ones(len(src), np.int8), (src, dst)), shape=(Q, Q))
-    ncomp, lab = connected_components(G, directed=True, connection="strong")
-    cyclic = np.bincount(lab, minlength=ncomp)[lab] > 1
-    cyclic[src[src == dst]] = True
-    with_inf = np.zeros(ncomp, bool)
-    with_inf[lab[inf & ~fin & cyclic]] = True
-    return ~fin & cyclic & with_inf[lab]
-
-
 def accepting_components(product: Product) -> tuple[np.ndarray, int, np.ndarray]:
     """Accepting end components (MDP) or bottom SCCs (DTMC) of a Rabin product.
 
@@ -150,7 +128,7 @@ def accepting_components(product: Product) -> tuple[np.ndarray, int, np.ndarray]
     count = 0
     for i in range(product.fin.shape[0]):
         # no Fin_i state, and an automaton state on a cycle through Inf_i avoiding Fin_i
-        allowed = _cycle_candidates(product.dra, i)[product.orig_q]
+        allowed = accepting_cycle_states(product.dra, i)[product.orig_q]
         if not allowed.any():
             continue
         if mdp.kind == "dtmc":

@@ -46,9 +46,8 @@ from dataclasses import dataclass
 from typing import Literal
 
 import numpy as np
-from scipy.sparse import csr_matrix
-from scipy.sparse.csgraph import connected_components
 
+from ..automata.emptiness import nonempty_states
 from ..checker.product import state_letters
 from ..errors import ModelError
 from ..explicit.mdp import SparseMDP
@@ -127,33 +126,9 @@ def dra_state_kinds(dra) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
       state that avoids ``Fin_i`` (a non-trivial SCC of the graph restricted to
       ``~Fin_i`` that contains an ``Inf_i`` state).
     """
-    delta = np.asarray(dra.delta)
-    Q, L = delta.shape
+    Q = np.asarray(dra.delta).shape[0]
     fin_m, inf_m = np.asarray(dra.fin, bool), np.asarray(dra.inf, bool)
-    src = np.repeat(np.arange(Q), L)
-    dst = delta.reshape(-1).astype(np.int64)
-    good = np.zeros(Q, bool)
-    for i in range(fin_m.shape[0]):
-        keep = ~fin_m[i]
-        ok = keep[src] & keep[dst]
-        G = csr_matrix((np.ones(int(ok.sum())), (src[ok], dst[ok])), shape=(Q, Q))
-        k, lab = connected_components(G, directed=True, connection="strong")
-        size = np.bincount(lab, minlength=k)
-        selfloop = np.zeros(Q, bool)
-        selfloop[src[ok & (src == dst)]] = True
-        nontrivial = (size[lab] > 1) | selfloop
-        seed = nontrivial & inf_m[i] & keep
-        good_scc = np.zeros(k, bool)
-        good_scc[lab[seed]] = True
-        good |= good_scc[lab] & keep & nontrivial
-    # backward reachability to the good cycles
-    can = good.copy()
-    while True:
-        nxt = can.copy()
-        nxt[src[can[dst]]] = True
-        if np.array_equal(nxt, can):
-            break
-        can = nxt
+    can = nonempty_states(dra)
     accepting = (inf_m & ~fin_m).any(axis=0) if fin_m.shape[0] else np.zeros(Q, bool)
     fin = fin_m.any(axis=0) if fin_m.shape[0] else np.zeros(Q, bool)
     return accepting & can, fin, ~can
