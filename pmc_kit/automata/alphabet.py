@@ -22,6 +22,7 @@ __all__ = [
     "letter_of",
     "letters_of",
     "guard_letters",
+    "disjoint_guards",
     "guard_cubes",
     "guard_to_text",
     "remap_guard",
@@ -86,6 +87,18 @@ def letter_of(aps: Sequence[str], letter) -> int:
 
 def letters_of(aps: Sequence[str], word: Iterable) -> list[int]:
     return [letter_of(aps, x) for x in word]
+
+
+def disjoint_guards(edges) -> bool:
+    """Whether, for each state, the guards ``g`` of its edges ``edges[q] = [(g, ...), ...]``
+    are pairwise disjoint (no letter leads to two edges)."""
+    for es in edges:
+        seen = 0
+        for e in es:
+            if seen & e[0]:
+                return False
+            seen |= e[0]
+    return True
 
 
 def guard_letters(g: int) -> list[int]:

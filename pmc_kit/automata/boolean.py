@@ -22,66 +22,10 @@ import time
 import numpy as np
 
 from ..errors import LimitExceeded
+from .acceptance import Acceptance, advance_counters, holds, pair_membership, rabin_marks
 from .dra import DRA
 
-__all__ = ["marked_to_dra", "dra_union", "dra_intersection", "dra_complement", "dnf"]
-
-
-def dnf(e):
-    """DNF of a condition tree as a list of (fin_atoms, inf_atoms); atoms are
-    ``(set, negated)``."""
-    op = e[0]
-    if op == "t":
-        return [((), ())]
-    if op == "f":
-        return []
-    if op == "Fin":
-        return [(((e[1], e[2]),), ())]
-    if op == "Inf":
-        return [((), ((e[1], e[2]),))]
-    if op == "|":
-        return dnf(e[1]) + dnf(e[2])
-    out = []
-    for f1, i1 in dnf(e[1]):
-        for f2, i2 in dnf(e[2]):
-            out.append((tuple(sorted(set(f1 + f2))), tuple(sorted(set(i1 + i2)))))
-    return out
-
-
-def advance_counters(multi, dnf, ctr, holds):
-    """Degeneralisation counters: for each disjunct ``dnf[di]`` in ``multi`` (several Inf
-    atoms), move its counter past the Inf atoms that ``holds``; a counter that passes the
-    last atom wraps to 0.  Returns the new counters and the set of wrapped disjuncts."""
-    nctr = []
-    wrapped = []
-    for j, di in enumerate(multi):
-        infs = dnf[di][1]
-        c = ctr[j]
-        while c < len(infs) and holds(infs[c]):
-            c += 1
-        if c == len(infs):
-            wrapped.append(di)
-            c = 0
-        nctr.append(c)
-    return tuple(nctr), frozenset(wrapped)
-
-
-def _simplify_dnf(d):
-    d = list(dict.fromkeys(d))
-    out = []
-    for i, (f, inf) in enumerate(d):
-        # contradictory: Fin(x) & Inf(x)
-        if any((s, neg) in inf for s, neg in f):
-            continue
-        sf, si = set(f), set(inf)
-        dominated = False
-        for j, (f2, i2) in enumerate(d):
-            if j != i and set(f2) <= sf and set(i2) <= si and (set(f2), set(i2)) != (sf, si):
-                dominated = True
-                break
-        if not dominated:
-            out.append((f, inf))
-    return out
+__all__ = ["marked_to_dra", "dra_union", "dra_intersection", "dra_complement"]
 
 
 def _check_deadline(deadline):
@@ -89,17 +33,13 @@ def _check_deadline(deadline):
         raise LimitExceeded("Boolean combination of automata exceeded the time limit")
 
 
-def marked_to_dra(aps, delta: np.ndarray, init: int, marks: list[frozenset], cond,
+def marked_to_dra(aps, delta: np.ndarray, init: int, marks: list[frozenset], acc: Acceptance,
                   *, max_states: int | None = None, deadline: float | None = None) -> DRA:
     """DRA for a complete deterministic automaton with state marks and a condition."""
-    d = _simplify_dnf(dnf(cond))
+    d = acc.dnf(simplify=True)
     delta = np.asarray(delta)
     L = delta.shape[1]
     multi = [i for i, (_, infs) in enumerate(d) if len(infs) > 1]
-
-    def atom(a, m):
-        s, neg = a
-        return (s in m) != neg
 
     # per state: its targets (increasing) with the letters leading there
     groups = []
@@ -116,7 +56,7 @@ def marked_to_dra(aps, delta: np.ndarray, init: int, marks: list[frozenset], con
 
     def enter(q2, ctr):
         m = marks[q2]
-        nctr, wrapped = advance_counters(multi, d, ctr, lambda a: atom(a, m))
+        nctr, wrapped = advance_counters(multi, d, ctr, lambda a: holds(a, m))
         return (q2, nctr, wrapped)
 
     start = enter(init, zero) if multi else (init, zero, frozenset())
@@ -146,37 +86,8 @@ def marked_to_dra(aps, delta: np.ndarray, init: int, marks: list[frozenset], con
     fin = np.zeros((len(d), N), dtype=bool)
     inf = np.zeros((len(d), N), dtype=bool)
     for s, (q, _, wrapped) in enumerate(order):
-        m = marks[q]
-        for di, (fins, infs) in enumerate(d):
-            fin[di, s] = any(atom(a, m) for a in fins)
-            if not infs:
-                inf[di, s] = True
-            elif len(infs) == 1:
-                inf[di, s] = atom(infs[0], m)
-            else:
-                inf[di, s] = di in wrapped
+        fin[:, s], inf[:, s] = pair_membership(d, marks[q], wrapped)
     return DRA(aps, np.array(rows, dtype=np.int64).reshape(N, L), 0, fin, inf).minimize()
-
-
-def _marks(d: DRA, offset: int = 0) -> list[frozenset]:
-    out = []
-    for q in range(d.num_states):
-        s = set()
-        for i in range(d.num_pairs):
-            if d.fin[i, q]:
-                s.add(offset + 2 * i)
-            if d.inf[i, q]:
-                s.add(offset + 2 * i + 1)
-        out.append(frozenset(s))
-    return out
-
-
-def _rabin_cond(p: int, offset: int = 0):
-    c = ("f",)
-    for i in range(p):
-        pair = ("&", ("Fin", offset + 2 * i, False), ("Inf", offset + 2 * i + 1, False))
-        c = pair if c == ("f",) else ("|", c, pair)
-    return c
 
 
 def _product(d1: DRA, d2: DRA, op: str, max_states=None, deadline=None) -> DRA:
@@ -185,7 +96,7 @@ def _product(d1: DRA, d2: DRA, op: str, max_states=None, deadline=None) -> DRA:
         d1, d2 = d1.with_aps(aps), d2.with_aps(aps)
     aps = d1.aps
     L = d1.num_letters
-    m1, m2 = _marks(d1), _marks(d2, 2 * d1.num_pairs)
+    m1, m2 = rabin_marks(d1), rabin_marks(d2, 2 * d1.num_pairs)
     index = {(d1.init, d2.init): 0}
     order = [(d1.init, d2.init)]
     rows = []
@@ -209,12 +120,9 @@ def _product(d1: DRA, d2: DRA, op: str, max_states=None, deadline=None) -> DRA:
             ids[pair] = j
         rows.append([ids[pair] for pair in succ])
     marks = [m1[a] | m2[b] for a, b in order]
-    c1 = _rabin_cond(d1.num_pairs)
-    c2 = _rabin_cond(d2.num_pairs, 2 * d1.num_pairs)
-    if op == "|":
-        cond = c1 if c2 == ("f",) else (c2 if c1 == ("f",) else ("|", c1, c2))
-    else:
-        cond = ("f",) if ("f",) in (c1, c2) else ("&", c1, c2)
+    c1 = Acceptance.rabin(d1.num_pairs)
+    c2 = Acceptance.rabin(d2.num_pairs, 2 * d1.num_pairs)
+    cond = c1 | c2 if op == "|" else c1 & c2
     return marked_to_dra(aps, np.array(rows, dtype=np.int64).reshape(len(order), L), 0, marks,
                          cond, max_states=max_states, deadline=deadline)
 
@@ -237,9 +145,5 @@ def dra_complement(d: DRA, *, max_pairs: int = 4, max_states: int | None = None,
     p = d.num_pairs
     if p > max_pairs:
         raise LimitExceeded(f"complementing a DRA with {p} pairs (limit {max_pairs})")
-    cond = ("t",)
-    for i in range(p):
-        c = ("|", ("Inf", 2 * i, False), ("Fin", 2 * i + 1, False))
-        cond = c if cond == ("t",) else ("&", cond, c)
-    return marked_to_dra(d.aps, d.delta, d.init, _marks(d), cond, max_states=max_states,
-                         deadline=deadline)
+    return marked_to_dra(d.aps, d.delta, d.init, rabin_marks(d), Acceptance.rabin(p).complement(),
+                         max_states=max_states, deadline=deadline)

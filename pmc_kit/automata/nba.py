@@ -23,7 +23,7 @@ from typing import Iterable, Sequence
 
 import numpy as np
 
-from .alphabet import full_guard, letter_of
+from .alphabet import disjoint_guards, full_guard, letter_of
 from .graph import backward_reachable, nontrivial_sccs, reachable, scc_labels
 
 __all__ = ["NBA"]
@@ -184,15 +184,7 @@ class NBA:
                    edges, self.num_acc, name=self.name)
 
     def is_deterministic(self) -> bool:
-        if len(self.init) > 1:
-            return False
-        for es in self.edges:
-            seen = 0
-            for g, _, _ in es:
-                if seen & g:
-                    return False
-                seen |= g
-        return True
+        return len(self.init) <= 1 and disjoint_guards(self.edges)
 
     def is_complete(self) -> bool:
         full = full_guard(len(self.aps))

@@ -67,8 +67,10 @@ import numpy as np
 
 from ..errors import LimitExceeded
 from .alphabet import guard_letters
+from .acceptance import Acceptance
 from .dra import DRA
 from .emptiness import accepting_cycle_states
+from .marks import edges_to_dra
 from .nba import NBA
 
 __all__ = ["determinize", "safra", "dba_to_dra", "weak_to_dra", "SafraLimits"]
@@ -630,19 +632,10 @@ def determinize(aut: NBA, limits: SafraLimits | None = None, *, method: str = "a
             method = "safra"
     if method == "dba":
         d1 = dba_to_dra(aut, limits)
-        from .hoa import HoaAutomaton, hoa_to_dra
-        h = HoaAutomaton()
-        h.aps = list(aut.aps)
-        h.num_states = aut.num_states
-        h.starts = list(aut.init)
-        h.num_sets = aut.num_acc
-        acc = ("t",)
-        for i in range(aut.num_acc):
-            acc = ("Inf", i, False) if acc == ("t",) else ("&", acc, ("Inf", i, False))
-        h.acceptance = acc
-        h.edges = [[(g, d, frozenset(i for i in range(aut.num_acc) if (a >> i) & 1))
-                    for g, d, a in es] for es in aut.edges]
-        d2 = hoa_to_dra(h)
+        edges = [[(g, d, frozenset(i for i in range(aut.num_acc) if (a >> i) & 1))
+                  for g, d, a in es] for es in aut.edges]
+        d2 = edges_to_dra(aut.aps, aut.num_states, aut.init[0], edges,
+                          Acceptance.generalized_buchi(aut.num_acc))
         return d2 if d2.num_states < d1.num_states else d1
     if method == "weak":
         ref = weak_to_dra(aut, limits)

@@ -169,5 +169,16 @@ def test_alternating_unsupported():
 
 
 def test_read_hoa_raw():
-    a = read_hoa(SPOT_PARITY)
+    with pytest.deprecated_call():
+        a = read_hoa(SPOT_PARITY)
     assert a.name == "FGa | GFb" and a.num_states == 2 and "deterministic" in a.properties
+
+
+def test_hoa_automaton_name_is_deprecated():
+    import pmc_kit.automata.hoa as hoa
+    with pytest.deprecated_call():
+        cls = hoa.HoaAutomaton
+    with pytest.deprecated_call():
+        assert isinstance(read_hoa(GBA), cls)
+    with pytest.raises(AttributeError):
+        hoa.NoSuchName

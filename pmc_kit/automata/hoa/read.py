@@ -1,135 +1,39 @@
-"""HOA v1 (Hanoi Omega-Automata format) writer and reader.
+"""HOA v1 (Hanoi Omega-Automata format) reader.
 
-Writer: :func:`to_hoa` writes a :class:`~pmc_kit.automata.dra.DRA` as
-``acc-name: Rabin k`` with ``Acceptance: 2k (Fin(0)&Inf(1))|(Fin(2)&Inf(3))|...``
-and state-based acceptance, and an :class:`~pmc_kit.automata.nba.NBA` as a
-transition-based generalised Büchi automaton.
+:func:`parse_hoa` reads the first automaton of a text with a hand-written tokenizer
+and recursive-descent parser for the HOA v1 syntax (headers, aliases, explicit and
+implicit labels, state and transition labels, state- and transition-based acceptance,
+any Fin/Inf acceptance condition, nested comments).  The parser records the header,
+the edges with their acceptance marks (a state's marks are put on its edges) and the
+condition as an :class:`~pmc_kit.automata.acceptance.Acceptance`; the converters of
+:mod:`pmc_kit.automata.marks` then build the automaton:
 
-Reader: :func:`parse_hoa` is a hand-written tokenizer and recursive-descent
-parser for the HOA v1 syntax (headers, aliases, explicit and implicit
-labels, state and transition labels, state- and transition-based
-acceptance, any Fin/Inf acceptance condition, nested comments).  A
-deterministic automaton whose condition is a positive Boolean combination of
-``Fin``/``Inf`` becomes a :class:`DRA` (the condition is put in disjunctive
-normal form; a disjunct with several ``Inf`` is degeneralised with a
-round-robin counter; transition marks are moved into the target states).  A
-nondeterministic automaton with a generalised Büchi condition (a conjunction
-of ``Inf``, ``t``) becomes an :class:`NBA`.  Alternating automata and other
-conditions on nondeterministic automata raise
+* a deterministic automaton, whatever its condition, becomes a
+  :class:`~pmc_kit.automata.dra.DRA` (:func:`~pmc_kit.automata.marks.edges_to_dra`);
+* a nondeterministic automaton with a generalised Büchi condition (a conjunction of
+  ``Inf``, or ``t``) becomes an :class:`~pmc_kit.automata.nba.NBA`
+  (:func:`~pmc_kit.automata.marks.edges_to_nba`).
+
+Alternating automata and other conditions on nondeterministic automata raise
 :class:`~pmc_kit.errors.UnsupportedError`; malformed input raises
 :class:`~pmc_kit.errors.HoaSyntaxError` with the line and column.
 """
 
 from __future__ import annotations
 
-import itertools
 import re
-from typing import Sequence
+import warnings
 
-import numpy as np
+from ...errors import HoaSyntaxError, UnsupportedError
+from ..acceptance import Acceptance
+from ..alphabet import MAX_APS, ap_guard, disjoint_guards, full_guard
+from ..dra import DRA
+from ..marks import edges_to_dra, edges_to_nba
+from ..nba import NBA
 
-from ..errors import HoaSyntaxError, UnsupportedError
-from .alphabet import MAX_APS, ap_guard, full_guard, guard_to_text
-from .boolean import advance_counters, dnf as _dnf
-from .dra import DRA
-from .nba import NBA
-
-__all__ = ["to_hoa", "parse_hoa", "HoaAutomaton", "read_hoa"]
-
-
-# ===================================================================== writer
-def _quote(s: str) -> str:
-    return '"' + s.replace("\\", "\\\\").replace('"', '\\"') + '"'
+__all__ = ["parse_hoa"]
 
 
-def _label(g: int, k: int) -> str:
-    return guard_to_text(g, k, None, and_="&", or_=" | ", not_="!", true="t", false="f")
-
-
-def to_hoa(aut, *, name: str | None = None, tool: str = "pmc_kit") -> str:
-    """The HOA v1 text of a :class:`DRA` or an :class:`NBA`."""
-    if isinstance(aut, DRA):
-        return _dra_to_hoa(aut, name, tool)
-    if isinstance(aut, NBA):
-        return _nba_to_hoa(aut, name, tool)
-    raise TypeError(f"cannot write {type(aut).__name__} as HOA")
-
-
-def _header(n, starts, aps, tool, name):
-    out = ["HOA: v1", f"tool: {_quote(tool)}"]
-    if name:
-        out.append(f"name: {_quote(name)}")
-    out.append(f"States: {n}")
-    for s in starts:
-        out.append(f"Start: {s}")
-    out.append(f"AP: {len(aps)}" + "".join(" " + _quote(a) for a in aps))
-    return out
-
-
-def _dra_to_hoa(d: DRA, name, tool) -> str:
-    p = d.num_pairs
-    k = len(d.aps)
-    out = _header(d.num_states, [d.init], d.aps, tool, name or d.name)
-    out.append(f"acc-name: Rabin {p}")
-    if p == 0:
-        out.append("Acceptance: 0 f")
-    else:
-        cond = "|".join(f"(Fin({2 * i})&Inf({2 * i + 1}))" for i in range(p))
-        out.append(f"Acceptance: {2 * p} {cond}")
-    out.append("properties: trans-labels explicit-labels state-acc complete deterministic")
-    out.append("--BODY--")
-    L = d.num_letters
-    for q in range(d.num_states):
-        sets = []
-        for i in range(p):
-            if d.fin[i, q]:
-                sets.append(2 * i)
-            if d.inf[i, q]:
-                sets.append(2 * i + 1)
-        acc = (" {" + " ".join(map(str, sets)) + "}") if sets else ""
-        out.append(f"State: {q}{acc}")
-        row = d.delta[q].tolist()
-        guards: dict[int, int] = {}
-        for l in range(L):
-            guards[row[l]] = guards.get(row[l], 0) | (1 << l)
-        for dst in sorted(guards):
-            out.append(f"[{_label(guards[dst], k)}] {dst}")
-    out.append("--END--")
-    return "\n".join(out) + "\n"
-
-
-def _nba_to_hoa(a: NBA, name, tool) -> str:
-    k = len(a.aps)
-    m = a.num_acc
-    out = _header(a.num_states, list(a.init), a.aps, tool, name or a.name)
-    if a.num_states == 0:
-        # HOA needs at least a consistent header; an empty automaton has no Start
-        pass
-    if m == 0:
-        out.append("acc-name: all")
-        out.append("Acceptance: 0 t")
-    elif m == 1:
-        out.append("acc-name: Buchi")
-        out.append("Acceptance: 1 Inf(0)")
-    else:
-        out.append(f"acc-name: generalized-Buchi {m}")
-        out.append(f"Acceptance: {m} " + "&".join(f"Inf({i})" for i in range(m)))
-    props = ["trans-labels", "explicit-labels", "trans-acc"]
-    if a.is_deterministic():
-        props.append("deterministic")
-    out.append("properties: " + " ".join(props))
-    out.append("--BODY--")
-    for q in range(a.num_states):
-        out.append(f"State: {q}")
-        for g, dst, acc in a.edges[q]:
-            sets = [str(i) for i in range(m) if (acc >> i) & 1]
-            accs = (" {" + " ".join(sets) + "}") if sets else ""
-            out.append(f"[{_label(g, k)}] {dst}{accs}")
-    out.append("--END--")
-    return "\n".join(out) + "\n"
-
-
-# ===================================================================== reader
 _TOKEN_RE = re.compile(r"""
     (?P<ws>[ \t\r\n]+)
   | (?P<comment>/\*)
@@ -235,12 +139,11 @@ def _tokenize(text: str) -> list[_Tok]:
     return toks
 
 
-class HoaAutomaton:
-    """The raw content of a HOA automaton (before conversion).
+class _HoaRecord:
+    """What the parser finds in a HOA automaton, before it becomes a DRA or an NBA.
 
-    ``edges[q]`` lists ``(guard, dst, accsets)``; ``acceptance`` is a tree of
-    tuples ``("t",)``, ``("f",)``, ``("Fin", set, negated)``,
-    ``("Inf", set, negated)``, ``("&", a, b)``, ``("|", a, b)``.
+    ``edges[q]`` lists ``(guard, dst, marks)`` (``marks`` a frozenset of acceptance
+    sets, the state's marks included); ``condition`` is the :class:`Acceptance`.
     """
 
     def __init__(self):
@@ -248,22 +151,21 @@ class HoaAutomaton:
         self.num_states = None
         self.starts: list[int] = []
         self.aps: list[str] = []
-        self.num_sets = 0
-        self.acceptance = ("t",)
+        self.condition = Acceptance(0)
         self.acc_name = None
         self.properties: set[str] = set()
         self.edges: list[list[tuple[int, int, frozenset]]] = []
 
+    @property
+    def num_sets(self) -> int:
+        return self.condition.num_sets
+
+    @property
+    def acceptance(self) -> tuple:
+        return self.condition.formula
+
     def is_deterministic(self) -> bool:
-        if len(self.starts) != 1:
-            return False
-        for es in self.edges:
-            seen = 0
-            for g, _, _ in es:
-                if seen & g:
-                    return False
-                seen |= g
-        return True
+        return len(self.starts) == 1 and disjoint_guards(self.edges)
 
 
 class _Parser:
@@ -299,8 +201,8 @@ class _Parser:
         return f"{t.value!r}"
 
     # -------------------------------------------------------------- header
-    def parse(self) -> HoaAutomaton:
-        a = HoaAutomaton()
+    def parse(self) -> _HoaRecord:
+        a = _HoaRecord()
         self.aliases: dict[str, tuple] = {}
         t = self.peek()
         if not (t.kind == "header" and t.value == "HOA"):
@@ -338,8 +240,8 @@ class _Parser:
                 al = self.expect("alias", what="an alias name such as @a")
                 self.aliases[al.value] = self.label_expr()
             elif h == "Acceptance":
-                a.num_sets = self.expect("int", what="the number of acceptance sets").value
-                a.acceptance = self.acc_expr(a.num_sets)
+                nsets = self.expect("int", what="the number of acceptance sets").value
+                a.condition = Acceptance(nsets, self.acc_expr(nsets))
                 seen_acc = True
             elif h == "acc-name":
                 self.expect("ident", what="an acceptance name")
@@ -465,7 +367,7 @@ class _Parser:
             return frozenset(out)
         return frozenset()
 
-    def parse_body(self, a: HoaAutomaton):
+    def parse_body(self, a: _HoaRecord):
         k = len(a.aps)
         declared = a.num_states
         edges: dict[int, list] = {}
@@ -522,9 +424,7 @@ class _Parser:
                         self.error(f"acceptance set {s} out of range", dst)
                 lst.append((g, dst.value, frozenset(acc)))
             edges[q] = lst
-        if self.peek().kind != "eof":
-            # several automata in one text: only the first is read
-            pass
+        # several automata in one text: only the first is read
         n = declared if declared is not None else (max(
             [q for q in edges] + [d for es in edges.values() for _, d, _ in es] + a.starts + [-1]) + 1)
         for s in a.starts:
@@ -532,169 +432,6 @@ class _Parser:
                 self.error(f"start state {s} out of range")
         a.num_states = n
         a.edges = [edges.get(q, []) for q in range(n)]
-
-
-def read_hoa(text: str) -> HoaAutomaton:
-    """Parse a HOA text into a :class:`HoaAutomaton` without conversion."""
-    return _Parser(text).parse()
-
-
-# ================================================================= convert
-
-
-def _is_gen_buchi(e) -> bool:
-    op = e[0]
-    if op == "t":
-        return True
-    if op == "Inf":
-        return not e[2]
-    if op == "&":
-        return _is_gen_buchi(e[1]) and _is_gen_buchi(e[2])
-    return False
-
-
-def _gb_sets(e, out):
-    if e[0] == "Inf":
-        out.append(e[1])
-    elif e[0] == "&":
-        _gb_sets(e[1], out)
-        _gb_sets(e[2], out)
-    return out
-
-
-def hoa_to_nba(a: HoaAutomaton) -> NBA:
-    if not _is_gen_buchi(a.acceptance):
-        raise UnsupportedError(
-            "nondeterministic HOA automata must have a generalised Büchi acceptance "
-            "(a conjunction of Inf)")
-    sets = sorted(set(_gb_sets(a.acceptance, [])))
-    pos = {s: i for i, s in enumerate(sets)}
-    edges = []
-    for es in a.edges:
-        lst = []
-        for g, d, acc in es:
-            m = 0
-            for s in acc:
-                if s in pos:
-                    m |= 1 << pos[s]
-            lst.append((g, d, m))
-        edges.append(lst)
-    return NBA(tuple(a.aps), a.num_states, a.starts, edges, len(sets), name=a.name)
-
-
-def hoa_to_dra(a: HoaAutomaton, *, keep_states: bool = False) -> DRA:
-    if not a.is_deterministic():
-        raise UnsupportedError("only deterministic HOA automata convert to a DRA")
-    k = len(a.aps)
-    L = 1 << k
-    dnf = _dnf(a.acceptance)
-    # state-based marks in the product: state = (q, marks of the incoming edge, counters)
-    multi = [i for i, (_, infs) in enumerate(dnf) if len(infs) > 1]
-    n = a.num_states
-    # delta over letters (sink = -1)
-    tbl = np.full((n, L), -1, dtype=np.int64)
-    accs: list[list[frozenset]] = [[frozenset()] * L for _ in range(n)]
-    for q, es in enumerate(a.edges):
-        for g, d, acc in es:
-            l = 0
-            while g:
-                if g & 1:
-                    tbl[q, l] = d
-                    accs[q][l] = acc
-                g >>= 1
-                l += 1
-
-    # state-based acceptance: every edge leaving q carries the same marks
-    smarks: list[frozenset | None] = []
-    for es in a.edges:
-        ms = {acc for _, _, acc in es}
-        smarks.append(next(iter(ms)) if len(ms) == 1 else (frozenset() if not ms else None))
-    state_based = all(m is not None for m in smarks)
-
-    def holds_atom(atom, marks: frozenset) -> bool:
-        s, neg = atom
-        return (s in marks) != neg
-
-    if keep_states:
-        return _dra_in_file_numbering(a, tbl, smarks, dnf, multi, state_based, holds_atom)
-    s0 = a.starts[0]
-    start = (s0, smarks[s0] if state_based else frozenset(), tuple(0 for _ in multi),
-             frozenset())
-    index = {start: 0}
-    order = [start]
-    rows = []
-    i = 0
-    while i < len(order):
-        q, _, ctr, _ = order[i]
-        i += 1
-        row = np.zeros(L, dtype=np.int64)
-        for l in range(L):
-            if q < 0:
-                key = (-1, frozenset(), tuple(0 for _ in multi), frozenset())
-            else:
-                d = int(tbl[q, l])
-                marks = accs[q][l]
-                if state_based and d >= 0:
-                    marks = smarks[d]
-                if d < 0:
-                    key = (-1, frozenset(), tuple(0 for _ in multi), frozenset())
-                else:
-                    nctr, wrapped = advance_counters(multi, dnf, ctr,
-                                                     lambda a: holds_atom(a, marks))
-                    key = (d, marks, nctr, wrapped)
-            j2 = index.get(key)
-            if j2 is None:
-                j2 = index[key] = len(order)
-                order.append(key)
-            row[l] = j2
-        rows.append(row)
-    N = len(order)
-    fin = np.zeros((len(dnf), N), dtype=bool)
-    inf = np.zeros((len(dnf), N), dtype=bool)
-    for s, (q, marks, ctr, wrapped) in enumerate(order):
-        if q < 0:
-            for di in range(len(dnf)):
-                fin[di, s] = True
-            continue
-        for di, (fins, infs) in enumerate(dnf):
-            if any(holds_atom(f, marks) for f in fins):
-                fin[di, s] = True
-            if len(infs) == 0:
-                inf[di, s] = True
-            elif len(infs) == 1:
-                inf[di, s] = holds_atom(infs[0], marks)
-            else:
-                inf[di, s] = di in wrapped
-    # state 0 is the initial state with no incoming edge: its marks are empty,
-    # which is harmless since it is visited once before any edge is taken
-    return DRA(tuple(a.aps), np.vstack(rows) if rows else np.zeros((1, L)), 0, fin, inf,
-               name=a.name).minimize()
-
-
-def _dra_in_file_numbering(a: HoaAutomaton, tbl, smarks, dnf, multi, state_based,
-                           holds_atom) -> DRA:
-    """The DRA of a deterministic automaton with state-based Rabin-like acceptance, with
-    the file's state numbers (no reduction); missing edges go to an added rejecting sink."""
-    if not state_based or multi:
-        raise UnsupportedError(
-            "the automaton keeps its state numbers only with state-based acceptance and "
-            "at most one Inf per disjunct of its condition (a Rabin condition)")
-    n = a.num_states
-    sink = bool((tbl < 0).any())
-    N = n + sink
-    delta = np.where(tbl < 0, n, tbl)
-    if sink:
-        delta = np.vstack([delta, np.full((1, tbl.shape[1]), n, np.int64)])
-    fin = np.zeros((len(dnf), N), dtype=bool)
-    inf = np.zeros((len(dnf), N), dtype=bool)
-    for q in range(n):
-        for di, (fins, infs) in enumerate(dnf):
-            fin[di, q] = any(holds_atom(f, smarks[q]) for f in fins)
-            inf[di, q] = not infs or holds_atom(infs[0], smarks[q])
-    if sink:
-        fin[:, n] = True
-        inf[:, n] = False
-    return DRA(tuple(a.aps), delta, a.starts[0], fin, inf, name=a.name)
 
 
 def parse_hoa(text: str, *, kind: str = "auto", keep_states: bool = False):
@@ -707,18 +444,49 @@ def parse_hoa(text: str, *, kind: str = "auto", keep_states: bool = False):
     does not reduce the automaton, so that other data can refer to its states; this
     needs state-based acceptance with a Rabin-like condition (as :func:`to_hoa` writes).
     """
-    a = read_hoa(text)
+    a = _Parser(text).parse()
     if keep_states:
         if not a.starts:
             raise UnsupportedError("an automaton without initial state cannot be a DRA")
-        return hoa_to_dra(a, keep_states=True)
+        return _to_dra(a, keep_states=True)
     if not a.starts:
         if kind == "dra":
             raise UnsupportedError("an automaton without initial state cannot be a DRA")
         return NBA(tuple(a.aps), a.num_states, [], [[] for _ in range(a.num_states)], 0,
                    name=a.name)
     if kind == "nba":
-        return hoa_to_nba(a)
+        return _to_nba(a)
     if kind == "dra" or a.is_deterministic():
-        return hoa_to_dra(a)
-    return hoa_to_nba(a)
+        return _to_dra(a)
+    return _to_nba(a)
+
+
+def _to_nba(a: _HoaRecord) -> NBA:
+    if not a.condition.is_generalized_buchi():
+        raise UnsupportedError(
+            "nondeterministic HOA automata must have a generalised Büchi acceptance "
+            "(a conjunction of Inf)")
+    return edges_to_nba(a.aps, a.num_states, a.starts, a.edges, a.condition, name=a.name)
+
+
+def _to_dra(a: _HoaRecord, *, keep_states: bool = False) -> DRA:
+    if not a.is_deterministic():
+        raise UnsupportedError("only deterministic HOA automata convert to a DRA")
+    return edges_to_dra(a.aps, a.num_states, a.starts[0], a.edges, a.condition, name=a.name,
+                        keep_states=keep_states)
+
+
+def read_hoa(text: str):
+    """Deprecated: the parser's record of a HOA text (header fields, edges with marks);
+    :func:`parse_hoa` reads a text into a :class:`DRA` or an :class:`NBA`."""
+    warnings.warn("read_hoa is deprecated: parse_hoa reads a HOA text into a DRA or an NBA",
+                  DeprecationWarning, stacklevel=2)
+    return _Parser(text).parse()
+
+
+def __getattr__(name: str):
+    if name == "HoaAutomaton":
+        warnings.warn("HoaAutomaton is deprecated: parse_hoa reads a HOA text into a DRA or "
+                      "an NBA", DeprecationWarning, stacklevel=2)
+        return _HoaRecord
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
