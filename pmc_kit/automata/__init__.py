@@ -12,8 +12,7 @@ from .dra import DRA
 from .hoa import parse_hoa, to_hoa
 from .ltl2nba import ltl_to_tgba
 from .nba import NBA
-from .safra import determinize
-from .translate import translate, translate_nba
+from .translate import determinize, translate, translate_nba
 
 __all__ = ["DRA", "NBA", "translate", "translate_nba", "to_hoa", "parse_hoa", "to_dot",
            "ltl_to_tgba", "determinize", "dra_union", "dra_intersection", "dra_complement"]

@@ -34,7 +34,7 @@ from .alphabet import letter_of
 from .emptiness import accepting_cycle_states
 from .graph import backward_reachable, nontrivial_sccs, reachable, scc_labels, table_edges
 
-__all__ = ["DRA"]
+__all__ = ["DRA", "rejecting_dra"]
 
 #: transition tables with at most this many entries are reduced with Python
 #: containers (numpy's per-call cost dominates on the small automata of LTL tasks)
@@ -444,3 +444,10 @@ class DRA:
     def stats(self) -> dict:
         return {"states": self.num_states, "pairs": self.num_pairs,
                 "edges": self.num_edges(), "aps": list(self.aps)}
+
+
+def rejecting_dra(aps) -> DRA:
+    """The one-state DRA of the empty language."""
+    L = 1 << len(aps)
+    return DRA(aps, np.zeros((1, L), np.int32), 0, np.zeros((0, 1), bool),
+               np.zeros((0, 1), bool))

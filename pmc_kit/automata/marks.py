@@ -41,17 +41,9 @@ def edges_to_nba(aps, num_states: int, starts, edges: MarkedEdges, acc: Acceptan
     if not acc.is_generalized_buchi():
         raise ValueError("edges_to_nba needs a generalised Büchi condition")
     sets = acc.inf_sets()
-    pos = {s: i for i, s in enumerate(sets)}
-    out = []
-    for es in edges:
-        lst = []
-        for g, d, marks in es:
-            m = 0
-            for s in marks:
-                if s in pos:
-                    m |= 1 << pos[s]
-            lst.append((g, d, m))
-        out.append(lst)
+    bit = {s: 1 << i for i, s in enumerate(sets)}
+    out = [[(g, d, sum(bit[s] for s in marks if s in bit)) for g, d, marks in es]
+           for es in edges]
     return NBA(tuple(aps), num_states, starts, out, len(sets), name=name)
 
 

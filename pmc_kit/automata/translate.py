@@ -6,8 +6,9 @@
 1. a direct construction when the formula is in a known fragment
    (:mod:`pmc_kit.automata.shortcuts`);
 2. the general path: LTL to TGBA (:mod:`pmc_kit.automata.ltl2nba`), then
-   :func:`pmc_kit.automata.safra.determinize` (deterministic TGBA used as is,
-   weak TGBA by powerset / breakpoint, otherwise Safra);
+   :func:`determinize`: a deterministic TGBA is used as is (:mod:`.dba`), a weak
+   TGBA goes through the powerset construction (:mod:`.powerset`) or the breakpoint
+   construction (:mod:`.breakpoint`), any other through Safra's (:mod:`.safra`);
 3. for a top-level ``&`` / ``|``: the product of the DRAs of the operands
    (intersection / union, :mod:`pmc_kit.automata.boolean`);
 4. the complement of a DRA for the negation, when that DRA has few pairs.
@@ -30,14 +31,18 @@ from ..errors import LimitExceeded
 from ..ltl import Not, parse_ltl
 from ..ltl.formula import Formula
 from .boolean import dra_complement, dra_intersection, dra_union
-from .dra import DRA
+from .dra import DRA, rejecting_dra
 from .ltl2nba import ltl_to_tgba, prepare
 from .nba import NBA
 from .reduce import merge_equivalent_states
-from .safra import SafraLimits, determinize
+from .breakpoint import weak_to_dra
+from .dba import dba_to_dra, dtgba_to_dra
+from .explore import SafraLimits
+from .powerset import weak_powerset_to_dra
+from .safra import safra
 from .shortcuts import match
 
-__all__ = ["translate", "translate_nba"]
+__all__ = ["translate", "translate_nba", "determinize"]
 
 #: explored-state budget of an alternative construction that is not the last resort
 _ALT_BUDGET = 6000
@@ -72,10 +77,50 @@ def _size(d: DRA):
     return (d.num_states, d.num_pairs)
 
 
-def _direct(g: Formula, ctx: _Ctx, budget: int | None) -> DRA:
-    nba = ltl_to_tgba(g, tuple(g.aps()), max_states=ctx.max_states, deadline=ctx.deadline,
-                      progress=ctx.progress)
-    return determinize(nba, ctx.limits(budget))
+def determinize(aut: NBA, limits: SafraLimits | None = None, *, method: str = "auto") -> DRA:
+    """A DRA for the language of ``aut``.
+
+    ``method``: ``"auto"`` (deterministic input as is, weak input by the
+    breakpoint construction, otherwise Safra), or one of ``"dba"``,
+    ``"weak"``, ``"safra"``.
+    """
+    limits = limits or SafraLimits()
+    if not aut.init:
+        return rejecting_dra(aut.aps)
+    if method == "auto":
+        if aut.is_deterministic():
+            method = "dba"
+        elif aut.is_weak():
+            method = "weak"
+        else:
+            method = "safra"
+    if method == "dba":
+        d1 = dba_to_dra(aut, limits)
+        d2 = dtgba_to_dra(aut)
+        return d2 if d2.num_states < d1.num_states else d1
+    if method == "weak":
+        ref = weak_to_dra(aut, limits)
+        try:
+            alt = weak_powerset_to_dra(aut, ref, limits)
+        except LimitExceeded:
+            alt = None
+        if alt is not None and alt.num_states < ref.num_states:
+            return alt
+        return ref
+    if method == "safra":
+        # Piterman's compact trees first, classic Safra trees as an alternative
+        d = safra(aut, limits, compact=True)
+        try:
+            budget = SafraLimits(min(x for x in (limits.max_states, 20 * d.num_states + 200)
+                                     if x is not None), limits.deadline, limits.progress)
+            d2 = safra(aut, budget)
+            if (d2.num_states, d2.num_pairs) < (d.num_states, d.num_pairs):
+                d = d2
+        except LimitExceeded:
+            if limits.deadline is not None and time.monotonic() > limits.deadline:
+                raise
+        return d
+    raise ValueError(f"unknown determinisation method {method!r}")
 
 
 def _user_limit(e: LimitExceeded, ctx: _Ctx, budget) -> bool:

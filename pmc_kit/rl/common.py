@@ -28,7 +28,7 @@ def translate_formula(formula):
     if callable(translate):
         return phi, translate(phi)
     from ..automata.ltl2nba import ltl_to_tgba
-    from ..automata.safra import determinize
+    from ..automata.translate import determinize
     return phi, determinize(ltl_to_tgba(phi)).minimize()
 
 

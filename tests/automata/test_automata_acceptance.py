@@ -11,20 +11,16 @@ from pmc_kit.automata.acceptance import (Acceptance, advance_counters, pair_memb
                                          rabin_marks)
 
 
-def _eval(e, seen: frozenset, all_marks: list[frozenset]) -> bool:
-    """The formula on a run whose infinitely often seen marks are ``all_marks`` (their
-    union is ``seen``): Fin(s) iff no infinitely seen mark contains s."""
-    op = e[0]
-    if op == "t":
-        return True
-    if op == "f":
-        return False
-    if op in ("Fin", "Inf"):
-        s, neg = e[1], e[2]
-        some = any((s in m) != neg for m in all_marks)
-        return some if op == "Inf" else not some
-    a, b = _eval(e[1], seen, all_marks), _eval(e[2], seen, all_marks)
-    return (a and b) if op == "&" else (a or b)
+def _eval(e, inf_marks: list[frozenset]) -> bool:
+    """The formula on a run whose infinitely often seen marks are ``inf_marks``:
+    Inf(s) iff one of them contains s, Fin(s) iff none does."""
+    if e[0] in ("Fin", "Inf"):
+        some = any((e[1] in m) != e[2] for m in inf_marks)
+        return some == (e[0] == "Inf")
+    if e[0] in ("&", "|"):
+        parts = [_eval(x, inf_marks) for x in e[1:]]
+        return all(parts) if e[0] == "&" else any(parts)
+    return e[0] == "t"
 
 
 def _dnf_eval(dnf, all_marks) -> bool:
@@ -60,11 +56,10 @@ def test_dnf_and_complement_agree_with_the_formula():
         comp = acc.complement()
         for k in range(1, 4):
             for inf_marks in itertools.combinations(marks, k):
-                seen = frozenset().union(*inf_marks)
-                want = _eval(acc.formula, seen, inf_marks)
+                want = _eval(acc.formula, inf_marks)
                 assert _dnf_eval(acc.dnf(), inf_marks) == want, acc
                 assert _dnf_eval(acc.dnf(simplify=True), inf_marks) == want, acc
-                assert _eval(comp.formula, seen, inf_marks) == (not want), acc
+                assert _eval(comp.formula, inf_marks) == (not want), acc
 
 
 def test_constructors_build_the_written_formulas():

@@ -12,7 +12,7 @@ import pytest
 import pmc_kit.automata.dra as dra_mod
 import pmc_kit.automata.graph as graph_mod
 from pmc_kit.automata import DRA, NBA, to_hoa, translate
-from pmc_kit.automata.safra import _letter_groups
+from pmc_kit.automata.explore import letter_groups as _letter_groups
 
 
 def _partition(labels):

@@ -5,7 +5,10 @@ import pytest
 from pmc_kit.automata import ltl_to_tgba
 from pmc_kit.automata.alphabet import ap_guard, full_guard
 from pmc_kit.automata.nba import NBA
-from pmc_kit.automata.safra import SafraLimits, determinize, safra, weak_to_dra
+from pmc_kit.automata.breakpoint import weak_to_dra
+from pmc_kit.automata.explore import SafraLimits
+from pmc_kit.automata.safra import safra
+from pmc_kit.automata.translate import determinize
 from pmc_kit.errors import LimitExceeded
 from pmc_kit.ltl import holds
 from automata_randgen import random_formula, random_lasso, random_nba

@@ -156,14 +156,6 @@ class _HoaRecord:
         self.properties: set[str] = set()
         self.edges: list[list[tuple[int, int, frozenset]]] = []
 
-    @property
-    def num_sets(self) -> int:
-        return self.condition.num_sets
-
-    @property
-    def acceptance(self) -> tuple:
-        return self.condition.formula
-
     def is_deterministic(self) -> bool:
         return len(self.starts) == 1 and disjoint_guards(self.edges)
 
@@ -225,7 +217,7 @@ class _Parser:
                 a.num_states = self.expect("int", what="a number of states").value
             elif h == "Start":
                 s = self.expect("int", what="a state number").value
-                if self.peek().kind == "punct" and self.peek().value == "&":
+                if self.at("&"):
                     raise UnsupportedError("alternating automata (Start: with '&') are not supported")
                 a.starts.append(s)
             elif h == "AP":
@@ -263,20 +255,25 @@ class _Parser:
         while self.peek().kind in ("ident", "int", "string", "alias", "punct"):
             self.next()
 
-    # ---------------------------------------------------- label expressions
-    def label_expr(self):
-        left = self.label_and()
-        while self.peek().kind == "punct" and self.peek().value == "|":
+    def at(self, punct: str) -> bool:
+        """Whether the next token is the punctuation ``punct``."""
+        t = self.peek()
+        return t.kind == "punct" and t.value == punct
+
+    def infix(self, op: str, operand):
+        """``operand (op operand)*``, as a left-nested tree of ``(op, left, right)``."""
+        left = operand()
+        while self.at(op):
             self.next()
-            left = ("|", left, self.label_and())
+            left = (op, left, operand())
         return left
 
+    # ---------------------------------------------------- label expressions
+    def label_expr(self):
+        return self.infix("|", self.label_and)
+
     def label_and(self):
-        left = self.label_not()
-        while self.peek().kind == "punct" and self.peek().value == "&":
-            self.next()
-            left = ("&", left, self.label_not())
-        return left
+        return self.infix("&", self.label_not)
 
     def label_not(self):
         t = self.peek()
@@ -319,18 +316,10 @@ class _Parser:
 
     # ------------------------------------------------ acceptance condition
     def acc_expr(self, nsets):
-        left = self.acc_and(nsets)
-        while self.peek().kind == "punct" and self.peek().value == "|":
-            self.next()
-            left = ("|", left, self.acc_and(nsets))
-        return left
+        return self.infix("|", lambda: self.acc_and(nsets))
 
     def acc_and(self, nsets):
-        left = self.acc_atom(nsets)
-        while self.peek().kind == "punct" and self.peek().value == "&":
-            self.next()
-            left = ("&", left, self.acc_atom(nsets))
-        return left
+        return self.infix("&", lambda: self.acc_atom(nsets))
 
     def acc_atom(self, nsets):
         t = self.peek()
@@ -346,7 +335,7 @@ class _Parser:
             self.next()
             self.expect("punct", "(", "'('")
             neg = False
-            if self.peek().kind == "punct" and self.peek().value == "!":
+            if self.at("!"):
                 self.next()
                 neg = True
             s = self.expect("int", what="an acceptance set number")
@@ -358,7 +347,7 @@ class _Parser:
 
     # ----------------------------------------------------------------- body
     def acc_sig(self) -> frozenset:
-        if self.peek().kind == "punct" and self.peek().value == "{":
+        if self.at("{"):
             self.next()
             out = set()
             while self.peek().kind == "int":
@@ -383,7 +372,7 @@ class _Parser:
                 self.error(f"expected 'State:' or --END--, found {self._desc(t)}")
             self.next()
             slabel = None
-            if self.peek().kind == "punct" and self.peek().value == "[":
+            if self.at("["):
                 self.next()
                 slabel = self.eval_label(self.label_expr(), k)
                 self.expect("punct", "]", "']'")
@@ -414,13 +403,13 @@ class _Parser:
                     g = 1 << implicit
                     implicit += 1
                 dst = self.expect("int", what="a target state")
-                if self.peek().kind == "punct" and self.peek().value == "&":
+                if self.at("&"):
                     raise UnsupportedError("alternating automata (universal edges) are not supported")
                 if declared is not None and dst.value >= declared:
                     self.error(f"state {dst.value} out of range (States: {declared})", dst)
                 acc = self.acc_sig() | sacc
                 for s in acc:
-                    if s >= a.num_sets:
+                    if s >= a.condition.num_sets:
                         self.error(f"acceptance set {s} out of range", dst)
                 lst.append((g, dst.value, frozenset(acc)))
             edges[q] = lst
