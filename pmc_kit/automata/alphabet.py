@@ -11,7 +11,7 @@ cheap for the alphabet sizes of this project (``k <= ~12``).
 from __future__ import annotations
 
 from functools import lru_cache
-from typing import Iterable, Sequence
+from typing import Sequence
 
 from ..errors import UnsupportedError
 
@@ -20,7 +20,6 @@ __all__ = [
     "full_guard",
     "ap_guard",
     "letter_of",
-    "letters_of",
     "guard_letters",
     "disjoint_guards",
     "guard_cubes",
@@ -52,13 +51,10 @@ def ap_guard(k: int, i: int) -> int:
     # Block of 2**i ones preceded by 2**i zeros, repeated.
     width = 1 << i
     block = ((1 << width) - 1) << width
-    period = 2 * width
-    g = 0
     n = 1 << k
-    pos = 0
     # doubling for speed
     g = block
-    cur = period
+    cur = 2 * width
     while cur < n:
         g |= g << cur
         cur *= 2
@@ -83,10 +79,6 @@ def letter_of(aps: Sequence[str], letter) -> int:
         if i is not None:
             m |= 1 << i
     return m
-
-
-def letters_of(aps: Sequence[str], word: Iterable) -> list[int]:
-    return [letter_of(aps, x) for x in word]
 
 
 def disjoint_guards(edges) -> bool:

@@ -186,18 +186,6 @@ class NBA:
     def is_deterministic(self) -> bool:
         return len(self.init) <= 1 and disjoint_guards(self.edges)
 
-    def is_complete(self) -> bool:
-        full = full_guard(len(self.aps))
-        if not self.init:
-            return False
-        for es in self.edges:
-            u = 0
-            for g, _, _ in es:
-                u |= g
-            if u != full:
-                return False
-        return True
-
     def scc_kinds(self):
         """Per state: 0 transient, 1 rejecting SCC, 2 inherently accepting SCC
         (every cycle accepting), 3 mixed SCC."""

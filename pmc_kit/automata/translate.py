@@ -154,7 +154,7 @@ def _tr(g: Formula, ctx: _Ctx, depth: int) -> DRA:
                 acc = op(acc, d, max_states=_ALT_BUDGET * 4, deadline=ctx.deadline)
                 ctx.check_time()
             cands.append(acc)
-        except LimitExceeded as e:
+        except LimitExceeded:
             if ctx.deadline is not None and time.monotonic() > ctx.deadline:
                 raise
     # general path and complement of the negation; the cheaper one first

@@ -360,7 +360,6 @@ class _Parser:
         k = len(a.aps)
         declared = a.num_states
         edges: dict[int, list] = {}
-        labels: dict[int, int | None] = {}
         while True:
             t = self.peek()
             if t.kind == "end":
