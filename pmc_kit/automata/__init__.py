@@ -1,9 +1,17 @@
 """pmc_kit.automata: omega-automata for LTL tasks.
 
-* :class:`DRA` — complete deterministic Rabin automata (state-based);
-* :class:`NBA` — transition-based generalised Büchi automata;
-* :func:`translate` / :func:`translate_nba` — LTL to DRA / TGBA;
-* :func:`to_hoa` / :func:`parse_hoa` — HOA v1 I/O; :func:`to_dot` — GraphViz.
+* :class:`DRA` — complete deterministic Rabin automata (state-based, :mod:`.dra`);
+* :class:`NBA` — transition-based generalised Büchi automata (:mod:`.nba`);
+* :func:`translate` / :func:`translate_nba` — LTL to DRA / TGBA (:mod:`.translate`,
+  :mod:`.ltl2nba`, :mod:`.shortcuts`); :func:`determinize` — NBA to DRA through the
+  constructions of :mod:`.dba`, :mod:`.breakpoint`, :mod:`.powerset` and :mod:`.safra`;
+* :func:`dra_union` / :func:`dra_intersection` / :func:`dra_complement` (:mod:`.boolean`);
+  language-checked state merging (:mod:`.reduce`);
+* :func:`to_hoa` / :func:`parse_hoa` — HOA v1 I/O (:mod:`.hoa`), through the
+  Emerson-Lei conditions of :mod:`.acceptance` and the converters of :mod:`.marks`;
+  :func:`to_dot` — GraphViz;
+* :mod:`.emptiness` (states on accepting cycles, states with a non-empty language),
+  :mod:`.graph` (SCCs, reachability), :mod:`.alphabet` (letters and guards).
 """
 
 from .boolean import dra_complement, dra_intersection, dra_union
