@@ -50,7 +50,8 @@ def _random_condition(rng, nsets, depth=3) -> Acceptance:
 def test_dnf_and_complement_agree_with_the_formula():
     rng = random.Random(5)
     nsets = 3
-    marks = [frozenset(c) for k in range(nsets + 1) for c in itertools.combinations(range(nsets), k)]
+    marks = [frozenset(c) for k in range(nsets + 1)
+             for c in itertools.combinations(range(nsets), k)]
     for _ in range(300):
         acc = _random_condition(rng, nsets)
         comp = acc.complement()

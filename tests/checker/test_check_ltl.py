@@ -236,6 +236,6 @@ def test_cycle_filter_keeps_every_accepting_component(monkeypatch):
             mp.setattr(L, "accepting_cycle_states", lambda dra, j: ~np.asarray(dra.fin[j], bool))
             acc0, count0, _ = L.accepting_components(p)
         assert np.array_equal(acc, acc0) and count == count0
-        nontrivial += bool((~np.asarray(d.fin, bool)).sum() > L.accepting_cycle_states(d, 0).sum()) \
-            if d.fin.shape[0] else 0
+        nontrivial += bool((~np.asarray(d.fin, bool)).sum()
+                           > L.accepting_cycle_states(d, 0).sum()) if d.fin.shape[0] else 0
     assert nontrivial > 10  # the filter did remove automaton states in many cases
