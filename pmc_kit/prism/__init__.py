@@ -12,14 +12,14 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Mapping
 
+from ..errors import UnsupportedPropertyError
 from ..explicit.mdp import SparseMDP
 from .ast import Program
 from .build import BuildResult, Rewards, build, build_model, build_rewards
 from .constants import ConstantSweep, constant_sweep, parse_constants, resolve_constants
 from .labels import label_mask
 from .parse import parse_expression, parse_prism
-from .props import (PropertySpec, UnsupportedPropertyError, is_property, parse_properties,
-                    parse_property, property_labels)
+from .props import PropertySpec, is_property, parse_properties, parse_property, property_labels
 from .steps import StepBounded
 
 __all__ = ["parse_prism", "parse_expression", "build_model", "build", "BuildResult",

@@ -41,7 +41,7 @@ import numpy as np
 from ..errors import ModelError
 from . import ast as A
 from .expressions import Scope, compile_expr
-from .parse import LabelRef, PathOp, RawProperty
+from .property_ast import LabelRef, PathOp, RawProperty
 
 __all__ = ["parse_constants", "is_range", "ranged_names", "has_range", "refuse_ranges",
            "coerce", "expand_range",

@@ -1,10 +1,17 @@
-"""PRISM text -> :class:`~pmc_kit.prism.ast.Program` (the only module importing lark)."""
+"""The PRISM parsers (the only module importing lark).
+
+:func:`parse_prism` reads a model into a :class:`~pmc_kit.prism.ast.Program`,
+:func:`parse_expression` one expression, and :func:`parse_properties_raw` a
+properties file into its declarations and :class:`~pmc_kit.prism.property_ast.RawProperty`
+items (:mod:`pmc_kit.prism.props` turns those into property specs).  Syntax errors
+raise :class:`~pmc_kit.errors.PrismSyntaxError` (or, for PRISM features pmc_kit does
+not support, :class:`~pmc_kit.errors.UnsupportedPropertyError`) with a position.
+"""
 
 from __future__ import annotations
 
 import functools
 import re
-from dataclasses import dataclass, field
 from pathlib import Path
 
 from lark import Lark, Token, Transformer, v_args
@@ -13,9 +20,9 @@ from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput
 from ..errors import PmcKitError, PrismSyntaxError, SourceError, UnsupportedPropertyError
 from ..ltl._lark_cache import lark_cache, paused_gc
 from . import ast as A
+from .property_ast import LabelRef, PathOp, RawProperty, TimeBound
 
-__all__ = ["parse_prism", "parse_expression", "parse_properties", "parse_property",
-           "UnsupportedPropertyError"]
+__all__ = ["parse_prism", "parse_expression", "parse_properties_raw"]
 
 #: the line of grammars/prism.lark after which only the properties parser reads
 _PROPS_MARKER = "// ================================================================ properties"
@@ -490,65 +497,6 @@ def parse_expression(text: str, *, source: str | None = None) -> A.Expr:
 
 
 # ====================================================================== properties
-# The raw result of parsing a properties file.  Path formulas are PRISM expression
-# trees (pmc_kit.prism.ast) that may also contain PathOp and LabelRef nodes;
-# pmc_kit.prism.props turns them into LTL formulas over propositions.
-
-_pos2 = dict(default=0, compare=False, repr=False)
-
-
-@dataclass(frozen=True)
-class LabelRef:
-    """A quoted label ``"name"`` in a property."""
-
-    name: str
-    line: int = field(**_pos2)
-    column: int = field(**_pos2)
-
-
-@dataclass(frozen=True)
-class TimeBound:
-    """``<=k``, ``<k``, ``>=k``, ``>k``, ``=k`` (``op`` and ``low``) or ``[a,b]``
-    (``op == "[]"``, ``low`` and ``high``); bounds are unevaluated expressions."""
-
-    op: str
-    low: A.Expr
-    high: A.Expr | None = None
-    line: int = field(**_pos2)
-    column: int = field(**_pos2)
-
-
-@dataclass(frozen=True)
-class PathOp:
-    """A temporal operator: ``op`` in X F G (one argument) or U W R (two)."""
-
-    op: str
-    args: tuple
-    bound: TimeBound | None = None
-    line: int = field(**_pos2)
-    column: int = field(**_pos2)
-
-
-@dataclass(frozen=True)
-class RawProperty:
-    """``["name":] kind (=? | rel value) [ path ]`` as parsed."""
-
-    name: str | None
-    kind: str                # "P" | "Pmax" | "Pmin"
-    rel: str | None          # None for =?, else "<" "<=" ">" ">="
-    value: A.Expr | None     # the probability bound (unevaluated)
-    path: object             # expression tree with PathOp / LabelRef nodes
-    text: str                # the property's own text (without the name)
-    line: int = 0
-    column: int = 0
-
-
-class _LocatedUnsupported(Exception):
-    def __init__(self, reason, tok):
-        super().__init__(reason)
-        self.reason = reason
-        self.tok = tok
-
 
 class _PropsToAst(_ToAst):
     def __init__(self, text: str):
@@ -699,33 +647,6 @@ def parse_properties_raw(text: str, *, source: str | None = None,
     except UnexpectedInput as e:
         raise _props_error(e, text, source, parser) from None
     return _transform(_PropsToAst(text), tree, text, source)
-
-
-def parse_properties(text: str, *, source: str | None = None, program: A.Program | None = None,
-                     constants=None) -> list:
-    """Parse PRISM/Storm properties (one, or a whole properties file) into
-    :class:`~pmc_kit.prism.props.PropertySpec` objects.
-
-    ``program`` (the parsed model) and ``constants`` (values for undefined
-    constants, as for :func:`~pmc_kit.prism.build_model`) are needed only when a
-    probability or time bound uses the model's constants.  See
-    :mod:`pmc_kit.prism.props`.
-    """
-    from .props import specs_from_raw
-    text = text.replace("\r\n", "\n").replace("\r", "\n")
-    items = parse_properties_raw(text, source=source, program=program)
-    return specs_from_raw(items, text, source=source, program=program, constants=constants)
-
-
-def parse_property(text: str, *, source: str | None = None, program: A.Program | None = None,
-                   constants=None):
-    """Parse exactly one property (``Pmax=? [ F "goal" ]``); see :func:`parse_properties`."""
-    specs = parse_properties(text, source=source, program=program, constants=constants)
-    if len(specs) != 1:
-        t = text.replace("\r\n", "\n")
-        raise PrismSyntaxError(f"expected exactly one property, found {len(specs)}", text=t,
-                               line=1, column=1, source=source)
-    return specs[0]
 
 
 def _transform(transformer, tree, text: str, source: str | None):

@@ -48,18 +48,17 @@ from typing import Mapping
 
 import numpy as np
 
-from ..errors import ModelError, PrismSyntaxError
+from ..errors import ModelError, PrismSyntaxError, UnsupportedPropertyError
 from ..ltl import FALSE, TRUE, And, Ap, Equiv, F, Formula, G, Implies, Not, Or, R, U, W, X
 from . import ast as A
 from .constants import parse_constants, property_constants, resolve_constants
 from .expressions import Scope, compile_expr, evaluate
-from .parse import (LabelRef, PathOp, RawProperty, TimeBound, UnsupportedPropertyError,
-                    parse_properties, parse_property)
+from .parse import parse_properties_raw
+from .property_ast import LabelRef, PathOp, RawProperty, TimeBound
 from .steps import StepBounded, storm_path, unroll, unrolled_depth
 
 __all__ = ["PropertySpec", "parse_properties", "parse_property", "property_labels",
-           "is_property", "expr_text", "specs_from_raw",
-           "UnsupportedPropertyError", "MAX_UNROLL", "StepBounded"]
+           "is_property", "expr_text", "specs_from_raw", "MAX_UNROLL"]
 
 #: the most steps that bounded operators nested in a larger LTL formula may unroll
 #: into nested X (summed along a nesting of bounded operators); a path that is a
@@ -571,6 +570,31 @@ def specs_from_raw(items: list, text: str, *, source: str | None = None,
                                 file_constants=tuple(file_consts), doc=text,
                                 bounded=bounded, unrolled=conv.unrolled))
     return out
+
+
+def parse_properties(text: str, *, source: str | None = None, program: A.Program | None = None,
+                     constants=None) -> list[PropertySpec]:
+    """Parse PRISM/Storm properties (one, or a whole properties file) into
+    :class:`PropertySpec` objects.
+
+    ``program`` (the parsed model) and ``constants`` (values for undefined
+    constants, as for :func:`~pmc_kit.prism.build_model`) are needed only when a
+    probability or time bound uses the model's constants.
+    """
+    text = text.replace("\r\n", "\n").replace("\r", "\n")
+    items = parse_properties_raw(text, source=source, program=program)
+    return specs_from_raw(items, text, source=source, program=program, constants=constants)
+
+
+def parse_property(text: str, *, source: str | None = None, program: A.Program | None = None,
+                   constants=None) -> PropertySpec:
+    """Parse exactly one property (``Pmax=? [ F "goal" ]``); see :func:`parse_properties`."""
+    specs = parse_properties(text, source=source, program=program, constants=constants)
+    if len(specs) != 1:
+        t = text.replace("\r\n", "\n")
+        raise PrismSyntaxError(f"expected exactly one property, found {len(specs)}", text=t,
+                               line=1, column=1, source=source)
+    return specs[0]
 
 
 # ============================================================ evaluation

@@ -1,0 +1,67 @@
+"""Abstract syntax of PRISM properties, as :func:`~pmc_kit.prism.parse.parse_properties_raw`
+returns it.
+
+A properties file parses into constants, formulas and labels
+(:mod:`pmc_kit.prism.ast` nodes) and :class:`RawProperty` items.  A property's path
+formula is a PRISM expression tree (:mod:`pmc_kit.prism.ast`) that may also contain
+:class:`PathOp` (temporal operators, with an optional :class:`TimeBound`) and
+:class:`LabelRef` (quoted labels) nodes; :mod:`pmc_kit.prism.props` turns it into an
+LTL formula over propositions.  As in :mod:`pmc_kit.prism.ast`, nodes are immutable
+and their positions do not take part in equality.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from . import ast as A
+
+__all__ = ["LabelRef", "TimeBound", "PathOp", "RawProperty"]
+
+_pos = dict(default=0, compare=False, repr=False)
+
+
+@dataclass(frozen=True)
+class LabelRef:
+    """A quoted label ``"name"`` in a property."""
+
+    name: str
+    line: int = field(**_pos)
+    column: int = field(**_pos)
+
+
+@dataclass(frozen=True)
+class TimeBound:
+    """``<=k``, ``<k``, ``>=k``, ``>k``, ``=k`` (``op`` and ``low``) or ``[a,b]``
+    (``op == "[]"``, ``low`` and ``high``); bounds are unevaluated expressions."""
+
+    op: str
+    low: A.Expr
+    high: A.Expr | None = None
+    line: int = field(**_pos)
+    column: int = field(**_pos)
+
+
+@dataclass(frozen=True)
+class PathOp:
+    """A temporal operator: ``op`` in X F G (one argument) or U W R (two)."""
+
+    op: str
+    args: tuple
+    bound: TimeBound | None = None
+    line: int = field(**_pos)
+    column: int = field(**_pos)
+
+
+@dataclass(frozen=True)
+class RawProperty:
+    """``["name":] kind (=? | rel value) [ path ]`` as parsed."""
+
+    name: str | None
+    kind: str                # "P" | "Pmax" | "Pmin"
+    rel: str | None          # None for =?, else "<" "<=" ">" ">="
+    value: A.Expr | None     # the probability bound (unevaluated)
+    path: object             # expression tree with PathOp / LabelRef nodes
+    text: str                # the property's own text (without the name)
+    line: int = 0
+    column: int = 0
