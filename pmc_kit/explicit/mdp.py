@@ -12,7 +12,9 @@ A model with ``n`` states, ``c`` choices and ``m`` transitions is stored as
 * ``labels: dict[str, bool[n]]`` - state labels as read-only masks;
 * ``initial: int32[k]`` - the initial states (PRISM allows several);
 * ``valuations`` - optional ``(variable names, int64[n, v])`` to print a state
-  as ``(x=4, y=1)``.
+  as ``(x=4, y=1)``;
+* ``variable_types`` - optional, one ``"int"`` or ``"bool"`` per variable (a
+  model built from PRISM has them; without them every variable reads as int).
 
 A DTMC is the special case with exactly one choice per state
 (``kind == "dtmc"``).  All arrays are made read-only at construction.
@@ -56,6 +58,7 @@ class SparseMDP:
     kind: ModelKind = "mdp"
     variables: tuple[str, ...] = ()
     valuations: np.ndarray | None = None
+    variable_types: tuple[str, ...] = ()
     validate: bool = field(default=True, repr=False)
 
     def __post_init__(self) -> None:
@@ -76,6 +79,7 @@ class SparseMDP:
             labels[name] = m
         set_(self, "labels", labels)
         set_(self, "variables", tuple(self.variables))
+        set_(self, "variable_types", tuple(self.variable_types))
         if self.valuations is not None:
             set_(self, "valuations", _frozen(self.valuations, np.int64))
         if self.validate:
@@ -161,12 +165,15 @@ class SparseMDP:
             raise ModelError("initial states missing or out of range")
         if self.valuations is not None and self.valuations.shape != (n, len(self.variables)):
             raise ModelError("valuations must have shape (states, variables)")
+        if self.variable_types and (len(self.variable_types) != len(self.variables) or
+                                    not set(self.variable_types) <= {"int", "bool"}):
+            raise ModelError("variable_types must give 'int' or 'bool' for every variable")
 
     # -- constructors ---------------------------------------------------------
     @classmethod
     def _adopt(cls, row_group_start, row_start, col, prob, choice_action, action_names, labels,
                initial, kind: ModelKind = "mdp", variables=(), valuations=None, *,
-               validate: bool = True) -> "SparseMDP":
+               variable_types=(), validate: bool = True) -> "SparseMDP":
         """Build from arrays the caller hands over (no copies are made).
 
         For builders that have just created the arrays: they are converted to
@@ -199,6 +206,7 @@ class SparseMDP:
         set_(self, "kind", kind)
         set_(self, "variables", tuple(variables))
         set_(self, "valuations", None if valuations is None else own(valuations, np.int64))
+        set_(self, "variable_types", tuple(variable_types))
         set_(self, "validate", validate)
         if validate:
             self.check()

@@ -833,9 +833,9 @@ class _Builder:
         labels["deadlock"] = dl
         model = SparseMDP._adopt(rg, rs, col, prob, ca, self.action_names, labels,
                                  np.arange(n_init, dtype=np.int32), self.kind,
-                                 tuple(v.name for v in self.vars), S_all.T, validate=False)
-        from .labels import register_types
-        register_types(model, {v.name: ("bool" if v.is_bool else "int") for v in self.vars})
+                                 tuple(v.name for v in self.vars), S_all.T,
+                                 variable_types=tuple("bool" if v.is_bool else "int"
+                                                      for v in self.vars), validate=False)
         ndead = int(dl.sum())
         if ndead:
             log.warning("%d deadlock state(s) fixed with self-loops (label \"deadlock\")", ndead)

@@ -1,9 +1,10 @@
-"""State predicates over a built model: PRISM expressions with label references."""
+"""State predicates over a built model: PRISM expressions over its variables, with
+label references (:func:`label_mask`), and the compile scope of a model's variables
+(:func:`state_variables`), with their types as the model records them."""
 
 from __future__ import annotations
 
 import re
-import weakref
 
 import numpy as np
 
@@ -12,17 +13,22 @@ from ..explicit.mdp import SparseMDP
 from .expressions import Scope, compile_expr, evaluate
 from .parse import parse_expression
 
-__all__ = ["label_mask", "register_types"]
-
-#: model -> {variable: "int" | "bool"} for models built from PRISM
-_TYPES: "weakref.WeakKeyDictionary[SparseMDP, dict[str, str]]" = weakref.WeakKeyDictionary()
+__all__ = ["label_mask", "state_variables"]
 
 _LABEL_REF = re.compile(r'"([^"\n]*)"')
 
 
-def register_types(model: SparseMDP, types: dict[str, str]) -> None:
-    """Remember the PRISM types of a model's variables (bool or int)."""
-    _TYPES[model] = dict(types)
+def state_variables(model: SparseMDP) -> tuple[dict[str, tuple[str, int]], np.ndarray]:
+    """The model's variables for compiling expressions (name -> (type, row); a
+    variable without a recorded type is int) and its states as the columns of
+    ``int64[variables, n]``."""
+    names = getattr(model, "variables", None) or ()
+    types = dict(zip(names, getattr(model, "variable_types", ())))
+    variables = {v: (types.get(v, "int"), j) for j, v in enumerate(names)}
+    n = model.num_states
+    S = (np.ascontiguousarray(model.valuations.T) if getattr(model, "valuations", None) is not None
+         else np.zeros((0, n), dtype=np.int64))
+    return variables, S
 
 
 def label_mask(model: SparseMDP, expr: str, *, source: str | None = None) -> np.ndarray:
@@ -52,11 +58,8 @@ def label_mask(model: SparseMDP, expr: str, *, source: str | None = None) -> np.
 
     text = _LABEL_REF.sub(repl, expr)
     e = parse_expression(text, source=source)
-    types = _TYPES.get(model, {})
-    variables = {v: (types.get(v, "int"), j) for j, v in enumerate(model.variables)}
+    variables, S = state_variables(model)
     n = model.num_states
-    S = (np.ascontiguousarray(model.valuations.T) if model.valuations is not None
-         else np.zeros((0, n), dtype=np.int64))
     consts = {}
     for ident, lab in names.items():
         if lab not in model.labels:

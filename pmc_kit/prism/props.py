@@ -53,6 +53,7 @@ from ..ltl import FALSE, TRUE, And, Ap, Equiv, F, Formula, G, Implies, Not, Or, 
 from . import ast as A
 from .constants import parse_constants, property_constants, resolve_constants
 from .expressions import Scope, compile_expr, evaluate
+from .labels import state_variables
 from .parse import parse_properties_raw
 from .property_ast import LabelRef, PathOp, RawProperty, TimeBound
 from .steps import StepBounded, storm_path, unroll, unrolled_depth
@@ -612,8 +613,6 @@ def property_labels(spec: PropertySpec, model, program: A.Program | None = None,
     Raises :class:`PrismSyntaxError` (with the position in the property) for
     unknown identifiers or labels and for atoms that are not Boolean.
     """
-    from .labels import _TYPES
-
     consts: dict = {}
     formulas: dict = {}
     if program is not None:
@@ -623,11 +622,8 @@ def property_labels(spec: PropertySpec, model, program: A.Program | None = None,
         formulas.update({f.name: f.expr for f in program.formulas})
     consts.update(spec.constants)
     formulas.update(spec.formulas)
-    types = _TYPES.get(model, {})
-    variables = {v: (types.get(v, "int"), j) for j, v in enumerate(model.variables or ())}
+    variables, S = state_variables(model)
     n = model.num_states
-    S = (np.ascontiguousarray(model.valuations.T) if getattr(model, "valuations", None) is not None
-         else np.zeros((0, n), dtype=np.int64))
     text, source = spec.doc or spec.text, spec.source
     scope = Scope(consts, variables, formulas, text, source, "property")
 

@@ -28,6 +28,28 @@ def test_bool_variables_of_prism_models():
     assert np.array_equal(label_mask(m, 'x1 & !x2 | "stable"'), (v[:, 0] & ~v[:, 1]) | m.labels["stable"])
 
 
+def test_the_model_carries_its_variable_types():
+    from pmc_kit.errors import ModelError
+    from pmc_kit.explicit import SparseMDP
+    from pmc_kit.prism import build_model, parse_prism
+    m = build_model(parse_prism("dtmc module m b : bool init false; x : [0..2] init 0; "
+                                "[] !b -> (b'=true) & (x'=2); [] b -> true; endmodule"))
+    assert m.variables == ("b", "x") and m.variable_types == ("bool", "int")
+    assert np.array_equal(label_mask(m, "b & x=2"), m.valuations[:, 0] == 1)
+    with pytest.raises(PrismSyntaxError, match="must be Boolean, not int"):
+        label_mask(m, "x")
+    # a copy without the types reads every variable as int: b is then not a predicate
+    bare = SparseMDP(m.row_group_start, m.row_start, m.col, m.prob, m.choice_action,
+                     m.action_names, m.labels, m.initial, m.kind, m.variables, m.valuations)
+    assert bare.variable_types == ()
+    with pytest.raises(PrismSyntaxError, match="must be Boolean, not int"):
+        label_mask(bare, "b")
+    with pytest.raises(ModelError, match="variable_types"):
+        SparseMDP(m.row_group_start, m.row_start, m.col, m.prob, m.choice_action,
+                  m.action_names, m.labels, m.initial, m.kind, m.variables, m.valuations,
+                  ("bool",))
+
+
 @pytest.mark.parametrize("expr,msg,col", [
     ('x=2 & "nope"', 'unknown label "nope"', 7),
     ("x+1", "must be Boolean, not int", 1),
