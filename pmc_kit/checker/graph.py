@@ -30,7 +30,7 @@ import numpy as np
 import scipy.sparse as sp
 from scipy.sparse.csgraph import breadth_first_order, connected_components
 
-from .._arrays import unique
+from .._arrays import concat_ranges, unique
 
 __all__ = [
     "ModelStructure",
@@ -53,32 +53,6 @@ __all__ = [
 
 
 # --------------------------------------------------------------------------- helpers
-def concat_ranges(starts: np.ndarray, ends: np.ndarray, dtype=np.int64) -> np.ndarray:
-    """``np.concatenate([np.arange(a, b) for a, b in zip(starts, ends)])``, vectorised.
-
-    One output allocation: ones with the jump to each range's start written at its
-    first position, then a cumulative sum in place.  ``dtype`` (default int64) may be
-    int32 when every index fits.
-    """
-    starts = np.asarray(starts, dtype=np.int64)
-    ends = np.asarray(ends, dtype=np.int64)
-    lens = ends - starts
-    nz = lens > 0
-    if not nz.all():
-        starts, ends, lens = starts[nz], ends[nz], lens[nz]
-    total = int(lens.sum())
-    if total == 0:
-        return np.zeros(0, dtype)
-    out = np.ones(total, dtype)
-    first = np.cumsum(lens) - lens
-    jump = np.empty(len(starts), np.int64)
-    jump[0] = starts[0]
-    jump[1:] = starts[1:] - (ends[:-1] - 1)
-    out[first] = jump
-    np.cumsum(out, out=out)
-    return out
-
-
 def _prefix_counts(values: np.ndarray) -> np.ndarray:
     """``cs[i] = count_nonzero(values[:i])`` (length ``len(values) + 1``), int32 when it fits."""
     dt = np.int32 if len(values) < 2**31 - 1 else np.int64

@@ -35,7 +35,8 @@ import numpy as np
 # here); import it with the module rather than in the middle of the first build
 import numpy.ma  # noqa: F401
 
-from .._arrays import unique
+from .._arrays import concat_ranges, lexsort, unique
+from .._hashing import DirectTable, HashTable
 from ..errors import LimitExceeded, ModelError, ModelWarning, PrismSyntaxError, UnsupportedError
 from ..explicit.mdp import SparseMDP
 from . import ast as A
@@ -154,146 +155,6 @@ class BuildResult:
     deadlocks: int = 0
     seconds: float = 0.0
     constants: dict = field(default_factory=dict)
-
-
-# ============================================================ code tables
-
-def _ranges(starts: np.ndarray, ends: np.ndarray) -> np.ndarray:
-    """Concatenation of ``arange(starts[i], ends[i])`` for all i (vectorised)."""
-    lens = ends - starts
-    total = int(lens.sum())
-    if total == 0:
-        return np.zeros(0, dtype=np.int64)
-    offs = np.cumsum(lens) - lens
-    return np.repeat(starts - offs, lens) + np.arange(total, dtype=np.int64)
-
-
-def _lexsort(keys) -> np.ndarray:
-    """``np.lexsort(keys)`` (the last key primary, stable), computed as one stable
-    argsort of a combined integer key when all keys are integers and the key
-    fits in 62 bits: the same permutation, several times faster."""
-    n = len(keys[0])
-    if n < 2:
-        return np.lexsort(keys)
-    combined = None
-    total = 1
-    for k in reversed(keys):  # the primary key first
-        if not np.issubdtype(k.dtype, np.integer):
-            return np.lexsort(keys)
-        lo, hi = int(k.min()), int(k.max())
-        span = hi - lo + 1
-        total *= span
-        if total >= 1 << 62:
-            return np.lexsort(keys)
-        kk = k.astype(np.int64)
-        if lo:
-            kk = kk - lo
-        combined = kk if combined is None else combined * span + kk
-    return np.argsort(combined, kind="stable")
-
-
-def _ranks(x: np.ndarray) -> np.ndarray:
-    """0-based rank of each element of ``x`` (distinct values)."""
-    r = np.empty(len(x), dtype=np.int64)
-    r[np.argsort(x, kind="stable")] = np.arange(len(x))
-    return r
-
-
-class _DirectTable:
-    def __init__(self, space: int):
-        self.index = np.full(space, -1, dtype=np.int64)
-        self.count = 0
-
-    def get_or_add(self, keys: np.ndarray, order: np.ndarray | None = None
-                   ) -> tuple[np.ndarray, np.ndarray]:
-        """``keys`` unique; returns (indices, is_new). New keys get consecutive
-        indices in the order of ``order`` (default: the order of ``keys``)."""
-        idx = self.index[keys]
-        new = idx < 0
-        nn = int(new.sum())
-        if nn:
-            ids = np.arange(self.count, self.count + nn, dtype=np.int64)
-            if order is not None:
-                ids = self.count + _ranks(order[new])
-            self.index[keys[new]] = ids
-            idx[new] = ids
-            self.count += nn
-        return idx, new
-
-
-class _HashTable:
-    """Open addressing with linear probing, vectorised over a batch of keys."""
-
-    _MUL = np.uint64(0x9E3779B97F4A7C15)
-
-    def __init__(self, capacity_bits: int = 16):
-        self.bits = capacity_bits
-        self.keys = np.full(1 << self.bits, -1, dtype=np.int64)
-        self.vals = np.zeros(1 << self.bits, dtype=np.int64)
-        self.count = 0
-
-    def _slots(self, keys):
-        with np.errstate(over="ignore"):
-            h = (keys.astype(np.uint64) * self._MUL) >> np.uint64(64 - self.bits)
-        return h.astype(np.int64)
-
-    def _insert(self, keys, vals=None, order=None):
-        """Find or insert keys; returns (indices, is_new)."""
-        n = len(keys)
-        res = np.empty(n, dtype=np.int64)
-        is_new = np.zeros(n, dtype=bool)
-        won_slot = np.empty(n, dtype=np.int64)
-        mask = (1 << self.bits) - 1
-        slot = self._slots(keys)
-        pending = np.arange(n)
-        tk, tv = self.keys, self.vals
-        while pending.size:
-            s = slot[pending]
-            kp = keys[pending]
-            cur = tk[s]
-            found = cur == kp
-            if found.any():
-                res[pending[found]] = tv[s[found]]
-            empty = cur == -1
-            if empty.any():
-                es = s[empty]
-                tk[es] = kp[empty]
-                won = tk[es] == kp[empty]
-                w = pending[empty][won]
-                is_new[w] = True
-                won_slot[w] = es[won]
-            else:
-                won = np.zeros(0, bool)
-            done = found.copy()
-            if empty.any():
-                done[np.flatnonzero(empty)[won]] = True
-            rest = pending[~done]
-            slot[rest] = (slot[rest] + 1) & mask
-            pending = rest
-        new_idx = np.flatnonzero(is_new)
-        if vals is not None:
-            ids = vals[new_idx]
-        elif order is not None:
-            ids = self.count + _ranks(order[new_idx])
-        else:
-            ids = np.arange(self.count, self.count + len(new_idx), dtype=np.int64)
-        tv[won_slot[new_idx]] = ids
-        res[new_idx] = ids
-        self.count += len(new_idx)
-        return res, is_new
-
-    def get_or_add(self, keys, order=None):
-        while (self.count + len(keys)) * 2 > (1 << self.bits):
-            old_k, old_v = self.keys, self.vals
-            used = old_k >= 0
-            self.bits += 1
-            self.keys = np.full(1 << self.bits, -1, dtype=np.int64)
-            self.vals = np.zeros(1 << self.bits, dtype=np.int64)
-            cnt = self.count
-            self.count = 0
-            self._insert(old_k[used], old_v[used])
-            self.count = cnt
-        return self._insert(keys, order=order)
 
 
 # ============================================================ the builder
@@ -568,7 +429,7 @@ class _Builder:
             ent_code = np.concatenate([ent_code, codes[dead]])
             ent_prob = np.concatenate([ent_prob, np.ones(dead.size)])
         # choice order: by state, group, command combination
-        order = _lexsort((ch_key, ch_gen, ch_pos))
+        order = lexsort((ch_key, ch_gen, ch_pos))
         rank = np.empty_like(order)
         rank[order] = np.arange(len(order))
         ch_pos, ch_act = ch_pos[order], ch_act[order]
@@ -587,7 +448,7 @@ class _Builder:
         else:
             cps = np.bincount(ch_pos, minlength=k)
         # sort entries by (choice, successor code) and merge duplicates
-        o = _lexsort((ent_code, ent_choice))
+        o = lexsort((ent_code, ent_choice))
         ec, et, ep = ent_choice[o], ent_code[o], ent_prob[o]
         if len(ec):
             start = np.ones(len(ec), dtype=bool)
@@ -605,7 +466,7 @@ class _Builder:
         """Breadth-first exploration, one frontier at a time. New states get
         indices in the order in which the sorted entries first reach them."""
         self._overlap, self._overlaps = None, 0
-        table = _DirectTable(self.space) if self.space <= DIRECT_TABLE_MAX else _HashTable()
+        table = DirectTable(self.space) if self.space <= DIRECT_TABLE_MAX else HashTable()
         table.get_or_add(init_codes)
         frontier = init_codes
         n_done = 0
@@ -634,7 +495,7 @@ class _Builder:
             rs_counts.append(per_choice)
             tgt = idx[inv.reshape(-1)]
             ech = np.repeat(np.arange(len(per_choice)), per_choice)
-            o = _lexsort((tgt, ech))  # successors of a choice by index, as in Storm
+            o = lexsort((tgt, ech))  # successors of a choice by index, as in Storm
             cols.append(tgt[o].astype(np.int32))
             probs.append(ep[o])
             acts.append(ch_act)
@@ -754,7 +615,7 @@ class _Builder:
                 frontier = np.array(cur, dtype=np.int64)
                 continue
             else:
-                nb = col_s[_ranges(indptr[frontier], indptr[frontier + 1])]
+                nb = col_s[concat_ranges(indptr[frontier], indptr[frontier + 1])]
                 nb = nb[visited[nb] == 0]
                 if not nb.size:
                     break
@@ -779,7 +640,7 @@ class _Builder:
         cps = rg_s[order + 1] - rg_s[order]
         rg = np.zeros(n + 1, dtype=np.int64)
         np.cumsum(cps, out=rg[1:])
-        ch = _ranges(rg_s[order], rg_s[order + 1])
+        ch = concat_ranges(rg_s[order], rg_s[order + 1])
         ca = act_s[ch]
         pcs = rs_s[ch + 1] - rs_s[ch]
         rs = np.zeros(len(ch) + 1, dtype=np.int64)
@@ -791,11 +652,11 @@ class _Builder:
         step = 1 << 18
         for a in range(0, len(ch), step):
             part = ch[a:a + step]
-            e = _ranges(rs_s[part], rs_s[part + 1])
+            e = concat_ranges(rs_s[part], rs_s[part + 1])
             lo = int(rs[a])
             tgt = index_of[col_s[e]]
             ech = np.repeat(np.arange(len(part)), rs_s[part + 1] - rs_s[part])
-            o = _lexsort((tgt, ech))  # successors of a choice by index, as in Storm
+            o = lexsort((tgt, ech))  # successors of a choice by index, as in Storm
             col[lo:lo + len(e)] = tgt[o]
             prob[lo:lo + len(e)] = prob_s[e][o]
         del col_s, prob_s

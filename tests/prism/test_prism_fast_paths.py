@@ -9,10 +9,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-import pmc_kit.prism.build  # noqa: F401  (the module, not the function of the same name)
+from pmc_kit._arrays import lexsort
 from pmc_kit.ltl import _lark_cache
 
-build_mod = sys.modules["pmc_kit.prism.build"]
 MODELS = Path(__file__).resolve().parents[2] / "models"
 
 
@@ -29,7 +28,7 @@ def test_lexsort_matches_numpy():
             keys[0] = rng.integers(-2 ** 62, 2 ** 62, n)
         if t % 70 == 0 and n:  # not integers: numpy's lexsort
             keys[-1] = rng.random(n)
-        got, want = build_mod._lexsort(tuple(keys)), np.lexsort(tuple(keys))
+        got, want = lexsort(tuple(keys)), np.lexsort(tuple(keys))
         assert got.dtype == want.dtype and np.array_equal(got, want)
 
 

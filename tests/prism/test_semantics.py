@@ -311,9 +311,9 @@ def test_hash_table_path_matches_direct_table(monkeypatch):
 
 
 def test_hash_table_many_keys():
-    from pmc_kit.prism.build import _HashTable
+    from pmc_kit._hashing import HashTable
     rng = np.random.default_rng(1)
-    t = _HashTable(capacity_bits=4)
+    t = HashTable(capacity_bits=4)
     seen = {}
     for _ in range(20):
         keys = np.unique(rng.integers(0, 1 << 40, size=3000))
