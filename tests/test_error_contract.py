@@ -172,19 +172,16 @@ label "two" = x=2;
 """
 
 
-def test_overlapping_dtmc_commands_warn_once_and_merge_uniformly(tmp_path, monkeypatch):
-    import importlib
+def test_overlapping_dtmc_commands_warn_once_and_merge_uniformly(tmp_path):
     from pmc_kit.checker.ltl import check
-    from pmc_kit.prism import load_prism
-    B = importlib.import_module("pmc_kit.prism.build")
+    from pmc_kit.prism import ExploreOptions, load_prism
     p = tmp_path / "ov.prism"
     p.write_text(OVERLAP, encoding="utf-8")
     messages = set()
     for strategy in ("layered", "full"):
-        monkeypatch.setattr(B, "STRATEGY", strategy)
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always")
-            m = load_prism(p)
+            m = load_prism(p, options=ExploreOptions(strategy=strategy))
         assert [w.category for w in caught] == [ModelWarning]
         messages.add(str(caught[0].message))
         # x=0: both commands, each with 1/2 (PRISM's uniform merge); x=1: only the second

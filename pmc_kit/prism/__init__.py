@@ -12,30 +12,33 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Mapping
 
+from .._io import read_text
 from ..errors import UnsupportedPropertyError
 from ..explicit.mdp import SparseMDP
 from .ast import Program
-from .build import BuildResult, Rewards, build, build_model, build_rewards
+from .build import BuildResult, build, build_model
 from .constants import ConstantSweep, constant_sweep, parse_constants, resolve_constants
+from .explore import ExploreOptions
 from .labels import label_mask
 from .parse import parse_expression, parse_prism
 from .props import PropertySpec, is_property, parse_properties, parse_property, property_labels
+from .rewards import Rewards, build_rewards
 from .steps import StepBounded
 
 __all__ = ["parse_prism", "parse_expression", "build_model", "build", "BuildResult",
            "load_prism", "resolve_constants", "parse_constants", "info_dict", "Program",
            "build_rewards", "Rewards", "label_mask", "parse_properties", "parse_property",
            "PropertySpec", "property_labels", "is_property", "UnsupportedPropertyError",
-           "constant_sweep", "ConstantSweep", "StepBounded"]
+           "constant_sweep", "ConstantSweep", "StepBounded", "ExploreOptions"]
 
 
 def load_prism(path: str | Path, constants: str | Mapping[str, object] | None = None, *,
-               fix_deadlocks: bool = True) -> SparseMDP:
-    """Read, parse and build a PRISM file. ``constants`` as a dict or ``"N=10,p=0.3"``."""
-    from .._io import read_text
+               fix_deadlocks: bool = True, options: ExploreOptions | None = None) -> SparseMDP:
+    """Read, parse and build a PRISM file. ``constants`` as a dict or ``"N=10,p=0.3"``;
+    ``options`` as for :func:`build_model`."""
     path = Path(path)
     prog = parse_prism(read_text(path), source=str(path))
-    return build_model(prog, constants, fix_deadlocks=fix_deadlocks)
+    return build_model(prog, constants, fix_deadlocks=fix_deadlocks, options=options)
 
 
 def info_dict(model: SparseMDP, seconds: float | None = None) -> dict:

@@ -12,11 +12,11 @@ from __future__ import annotations
 
 import functools
 import re
-from pathlib import Path
 
 from lark import Lark, Token, Transformer, v_args
 from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, UnexpectedToken, VisitError
 
+from .._resources import grammar_text
 from ..errors import PmcKitError, PrismSyntaxError, SourceError, UnsupportedPropertyError
 from ..ltl._lark_cache import lark_cache, paused_gc
 from . import ast as A
@@ -26,19 +26,6 @@ __all__ = ["parse_prism", "parse_expression", "parse_properties_raw"]
 
 #: the line of grammars/prism.lark after which only the properties parser reads
 _PROPS_MARKER = "// ================================================================ properties"
-
-
-def _grammar() -> str:
-    try:
-        from .._resources import grammar_text  # type: ignore[attr-defined]
-        return grammar_text("prism.lark")
-    except (ImportError, AttributeError, FileNotFoundError, OSError):
-        here = Path(__file__).resolve()
-        for p in (here.parents[1] / "grammars" / "prism.lark",
-                  here.parents[2] / "grammars" / "prism.lark"):
-            if p.is_file():
-                return p.read_text(encoding="utf-8")
-        raise
 
 
 class _UpdateTrue:
@@ -291,7 +278,7 @@ def _describe(name: str, parser) -> str:
 def _model_grammar() -> str:
     """The grammar without the properties part (whose keywords P X F G U W R ...
     would otherwise be reserved in models: lark keeps mutually recursive rules)."""
-    g = _grammar()
+    g = grammar_text("prism.lark")
     i = g.find(_PROPS_MARKER)
     return g if i < 0 else g[:i]
 
@@ -411,8 +398,8 @@ class _PropKeywords:
 def _props_parser() -> Lark:
     # no postlex here: parse_properties_raw lexes, runs _PropKeywords with the names
     # of the model, and feeds the tokens to the parser itself (so it stays reentrant)
-    return _lark("prism-props", _grammar(), parser="lalr", lexer="basic", start="properties",
-                 maybe_placeholders=False, propagate_positions=True)
+    return _lark("prism-props", grammar_text("prism.lark"), parser="lalr", lexer="basic",
+                 start="properties", maybe_placeholders=False, propagate_positions=True)
 
 
 def _syntax_error(e: UnexpectedInput, text: str, source, parser) -> PrismSyntaxError:

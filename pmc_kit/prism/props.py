@@ -49,7 +49,8 @@ from typing import Mapping
 import numpy as np
 
 from ..errors import ModelError, PrismSyntaxError, UnsupportedPropertyError
-from ..ltl import FALSE, TRUE, And, Ap, Equiv, F, Formula, G, Implies, Not, Or, R, U, W, X
+from ..ltl import (FALSE, TRUE, And, Ap, Equiv, F, Formula, G, Implies, Not, Or, R, U, W, X,
+                   to_prism)
 from . import ast as A
 from .constants import parse_constants, property_constants, resolve_constants
 from .expressions import Scope, compile_expr, evaluate
@@ -179,7 +180,6 @@ class PropertySpec:
         in the properties file, else a rendering with those definitions inlined."""
         if not self.uses_file_definitions and self.bounded is None and not self.unrolled:
             return self.text
-        from ..ltl import to_prism
 
         def fmt(name: str) -> str:
             atom = self.atoms[name]

@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from pmc_kit.prism import info_dict, load_prism
+from pmc_kit.prism import ExploreOptions, info_dict, load_prism
 from stormrun import storm, storm_info
 
 HERE = Path(__file__).resolve().parent
@@ -91,14 +91,11 @@ def test_constants_from_outside_match_storm(tmp_path):
 
 
 @pytest.mark.parametrize("path,name,exp", ALL, ids=IDS)
-def test_strategies_agree(monkeypatch, path, name, exp):
+def test_strategies_agree(path, name, exp):
     """Layered breadth-first search and whole-code-space evaluation build the same model."""
-    import importlib
-    B = importlib.import_module("pmc_kit.prism.build")
     out = []
     for strategy in ("layered", "full", "auto"):
-        monkeypatch.setattr(B, "STRATEGY", strategy)
-        out.append(load_prism(path))
+        out.append(load_prism(path, options=ExploreOptions(strategy=strategy)))
     for m in out[1:]:
         for f in ("row_group_start", "row_start", "col", "prob", "choice_action", "valuations"):
             assert np.array_equal(getattr(out[0], f), getattr(m, f)), f

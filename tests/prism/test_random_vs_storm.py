@@ -167,24 +167,20 @@ def test_random_programs_match_storm(tmp_path):
     assert compared >= N_MODELS * 0.8
 
 
-def test_random_programs_same_model_for_both_strategies(monkeypatch):
+def test_random_programs_same_model_for_both_strategies():
     """Without Storm: layered search and whole-code-space evaluation agree exactly."""
-    import importlib
-
     import numpy as np
 
     from pmc_kit.errors import PmcKitError
-    from pmc_kit.prism import build_model, parse_prism
-    B = importlib.import_module("pmc_kit.prism.build")
+    from pmc_kit.prism import ExploreOptions, build_model, parse_prism
     rng = random.Random(7)
     compared = 0
     for _ in range(150):
         prog = parse_prism(random_program(rng))
         out = []
         for strategy in ("layered", "full"):
-            monkeypatch.setattr(B, "STRATEGY", strategy)
             try:
-                out.append(build_model(prog))
+                out.append(build_model(prog, options=ExploreOptions(strategy=strategy)))
             except PmcKitError as e:
                 out.append(type(e))
         a, b = out

@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 
 from pmc_kit.errors import LimitExceeded, ModelError, PrismSyntaxError
-from pmc_kit.prism import build, build_model, info_dict, load_prism, parse_constants, parse_prism
+from pmc_kit.prism import (ExploreOptions, build, build_model, info_dict, load_prism, parse_constants,
+                           parse_prism)
 from stormrun import storm, storm_info
 
 FEATURES = {
@@ -299,13 +300,10 @@ def test_max_states_limit():
         build_model(parse_prism(text), max_states=50)
 
 
-def test_hash_table_path_matches_direct_table(monkeypatch):
-    import importlib
-    B = importlib.import_module("pmc_kit.prism.build")
+def test_hash_table_path_matches_direct_table():
     prog = parse_prism(FEATURES["sync_products"])
     a = build_model(prog)
-    monkeypatch.setattr(B, "DIRECT_TABLE_MAX", 0)
-    b = build_model(prog)
+    b = build_model(prog, options=ExploreOptions(direct_table_max=0))
     for f in ("row_group_start", "row_start", "col", "prob", "choice_action"):
         assert np.array_equal(getattr(a, f), getattr(b, f))
 
@@ -376,14 +374,11 @@ STRATEGY_MODELS = sorted(FEATURES)
 
 
 @pytest.mark.parametrize("name", STRATEGY_MODELS)
-def test_full_space_strategy_gives_the_same_model(monkeypatch, name):
-    import importlib
-    B = importlib.import_module("pmc_kit.prism.build")
+def test_full_space_strategy_gives_the_same_model(name):
     prog = parse_prism(FEATURES[name])
     models = []
     for strategy in ("layered", "full"):
-        monkeypatch.setattr(B, "STRATEGY", strategy)
-        models.append(build_model(prog))
+        models.append(build_model(prog, options=ExploreOptions(strategy=strategy)))
     a, b = models
     for f in ("row_group_start", "row_start", "col", "prob", "choice_action", "valuations", "initial"):
         assert np.array_equal(getattr(a, f), getattr(b, f)), f
@@ -392,19 +387,17 @@ def test_full_space_strategy_gives_the_same_model(monkeypatch, name):
         assert np.array_equal(a.labels[k], b.labels[k])
 
 
-def test_full_space_falls_back_for_errors_in_reachable_states(monkeypatch):
-    import importlib
-    B = importlib.import_module("pmc_kit.prism.build")
-    monkeypatch.setattr(B, "STRATEGY", "full")
+def test_full_space_falls_back_for_errors_in_reachable_states():
+    full = ExploreOptions(strategy="full")
     text = "dtmc\nmodule m\n  x : [0..3] init 0;\n  [] x<3 -> (x'=x+1);\n  [] x=3 -> (x'=x+1);\nendmodule\n"
     with pytest.raises(PrismSyntaxError, match="sets x to 4"):
-        build_model(parse_prism(text))
+        build_model(parse_prism(text), options=full)
     # an error only in an unreachable state is no error
     text = "dtmc\nmodule m\n  x : [0..3] init 0;\n  [] x<2 -> (x'=x+1);\n  [] x=2 -> true;\n" \
            "  [] x=3 -> (x'=x+1);\nendmodule\n"
-    assert build_model(parse_prism(text)).num_states == 3
+    assert build_model(parse_prism(text), options=full).num_states == 3
     with pytest.raises(ModelError, match="deadlock"):
-        build_model(parse_prism(FEATURES["deadlocks"]), fix_deadlocks=False)
+        build_model(parse_prism(FEATURES["deadlocks"]), fix_deadlocks=False, options=full)
 
 
 def test_deep_model_switches_to_full_space_and_is_fast():

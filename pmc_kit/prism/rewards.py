@@ -1,0 +1,83 @@
+"""Reward structures of a PRISM program, evaluated on a model built from it.
+
+The items of a structure (``guard : value`` state rewards, ``[act] guard : value``
+transition rewards) are compiled against the program's variable table
+(:class:`~pmc_kit.prism.semantics.VariableTable`) and evaluated on the model's
+states, one vectorised pass per item.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Mapping
+
+import numpy as np
+
+from ..errors import ModelError
+from ..explicit.mdp import SparseMDP
+from . import ast as A
+from .expressions import compile_expr, evaluate
+from .semantics import VariableTable
+
+__all__ = ["Rewards", "build_rewards"]
+
+
+@dataclass(frozen=True)
+class Rewards:
+    """A reward structure evaluated on a built model.
+
+    ``state[s]`` sums the state-reward items whose guard holds in ``s``;
+    ``choice[a]`` sums the transition-reward items ``[act] guard : value``
+    whose action is that of choice ``a`` (``[]`` matches unlabelled choices)
+    and whose guard holds in the choice's state.
+    """
+
+    name: str
+    state: np.ndarray
+    choice: np.ndarray
+
+
+def build_rewards(program: A.Program, model: SparseMDP,
+                  constants: Mapping[str, object] | None = None) -> dict[str, Rewards]:
+    """Evaluate the reward structures of ``program`` on ``model`` (built from it).
+
+    Unnamed structures are called ``""`` (the first) and ``"#2"``, ``"#3"``, ...
+    For a DTMC whose state had several enabled commands (merged uniformly)
+    the choice is unlabelled, so only ``[]`` transition rewards apply to it.
+    """
+    table = VariableTable(program, constants)
+    if model.variables != tuple(v.name for v in table.variables) or model.valuations is None:
+        raise ModelError("the model was not built from this program (its variables differ)")
+    S = np.ascontiguousarray(model.valuations.T)
+    n, c = model.num_states, model.num_choices
+    scope = table.scope()
+    out: dict[str, Rewards] = {}
+    cs = model.choice_state
+    for i, rs in enumerate(program.rewards):
+        name = rs.name if rs.name is not None else ("" if "" not in out else f"#{i + 1}")
+        if name in out:
+            raise table.error(f"reward structure {name!r} is defined twice",
+                              rs.items[0] if rs.items else rs)
+        st = np.zeros(n)
+        ch = np.zeros(c)
+        for item in rs.items:
+            g = compile_expr(item.guard, scope)
+            if g.type != "bool":
+                raise table.error(f"a reward guard must be Boolean, not {g.type}", item.guard)
+            v = compile_expr(item.value, scope)
+            if v.type == "bool":
+                raise table.error("a reward must be a number, not bool", item.value)
+            holds = evaluate(g, S, n)
+            val = evaluate(v, S, n).astype(np.float64)
+            if item.action is None:
+                st += np.where(holds, val, 0.0)
+            else:
+                if item.action not in model.action_names:
+                    continue
+                ai = model.action_names.index(item.action)
+                sel = (model.choice_action == ai) & holds[cs]
+                ch[sel] += val[cs[sel]]
+        st.flags.writeable = False
+        ch.flags.writeable = False
+        out[name] = Rewards(name, st, ch)
+    return out
