@@ -19,9 +19,9 @@ from .ast import Program
 from .build import BuildResult, build, build_model
 from .constants import ConstantSweep, constant_sweep, parse_constants, resolve_constants
 from .explore import ExploreOptions
-from .labels import label_mask
+from .labels import label_mask, property_labels
 from .parse import parse_expression, parse_prism
-from .props import PropertySpec, is_property, parse_properties, parse_property, property_labels
+from .props import PropertySpec, is_property, parse_properties, parse_property
 from .rewards import Rewards, build_rewards
 from .steps import StepBounded
 

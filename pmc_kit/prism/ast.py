@@ -15,7 +15,8 @@ __all__ = [
     "Expr", "Num", "BoolLit", "Ident", "Unary", "Binary", "Ite", "Call",
     "Constant", "FormulaDef", "LabelDef", "VarDecl", "Assignment", "Update", "Command",
     "Module", "RenamedModule", "RewardItem", "RewardStructure", "Program",
-    "identifiers", "substitute", "BINARY_OPS", "FUNCTIONS",
+    "children", "walk", "identifiers", "ident_nodes", "start_position", "substitute",
+    "BINARY_OPS", "FUNCTIONS",
 ]
 
 _pos = dict(default=0, compare=False, repr=False)
@@ -238,23 +239,50 @@ class Program:
 
 # --------------------------------------------------------------------- helpers
 
-def identifiers(e: Expr) -> set[str]:
-    """All identifiers an expression mentions."""
-    out: set[str] = set()
+def children(x) -> tuple:
+    """The direct subexpressions of an expression node."""
+    if isinstance(x, Unary):
+        return (x.arg,)
+    if isinstance(x, Binary):
+        return (x.left, x.right)
+    if isinstance(x, Ite):
+        return (x.cond, x.then, x.other)
+    if isinstance(x, Call):
+        return x.args
+    return ()
+
+
+def walk(e, children=children):
+    """Every node of a tree, depth first from the root, the last child first;
+    ``children(node)`` gives the subtrees of a node (None entries are skipped)."""
     stack = [e]
     while stack:
         x = stack.pop()
-        if isinstance(x, Ident):
-            out.add(x.name)
-        elif isinstance(x, Unary):
-            stack.append(x.arg)
-        elif isinstance(x, Binary):
-            stack += (x.left, x.right)
-        elif isinstance(x, Ite):
-            stack += (x.cond, x.then, x.other)
-        elif isinstance(x, Call):
-            stack += x.args
-    return out
+        if x is None:
+            continue
+        yield x
+        stack += children(x)
+
+
+def ident_nodes(e: Expr) -> list[Ident]:
+    """The identifier nodes of an expression (with their positions)."""
+    return [x for x in walk(e) if isinstance(x, Ident)]
+
+
+def identifiers(e: Expr) -> set[str]:
+    """All identifiers an expression mentions."""
+    return {x.name for x in ident_nodes(e)}
+
+
+def start_position(e: Expr) -> tuple[int, int]:
+    """(line, column) where an expression's text starts (its leftmost leaf)."""
+    while True:
+        if isinstance(e, Binary):
+            e = e.left
+        elif isinstance(e, Ite):
+            e = e.cond
+        else:
+            return (getattr(e, "line", 1) or 1, getattr(e, "column", 1) or 1)
 
 
 def substitute(e: Expr, mapping) -> Expr:

@@ -41,7 +41,7 @@ import numpy as np
 from ..errors import ModelError
 from . import ast as A
 from .expressions import Scope, compile_expr
-from .property_ast import LabelRef, PathOp, RawProperty
+from .property_ast import LabelRef, RawProperty, walk
 
 __all__ = ["parse_constants", "is_range", "ranged_names", "has_range", "refuse_ranges",
            "coerce", "expand_range",
@@ -447,27 +447,12 @@ def resolve_constants(program: A.Program, given: Mapping[str, object] | None = N
 def property_names(it: RawProperty) -> set[str]:
     """The identifiers a property uses, and its labels as ``'"name"'``."""
     out: set[str] = set()
-    stack = [it.path, it.value]
-    while stack:
-        x = stack.pop()
-        if x is None:
-            continue
-        if isinstance(x, LabelRef):
-            out.add(f'"{x.name}"')
-        elif isinstance(x, PathOp):
-            stack += x.args
-            if x.bound is not None:
-                stack += (x.bound.low, x.bound.high)
-        elif isinstance(x, A.Unary):
-            stack.append(x.arg)
-        elif isinstance(x, A.Binary):
-            stack += (x.left, x.right)
-        elif isinstance(x, A.Ite):
-            stack += (x.cond, x.then, x.other)
-        elif isinstance(x, A.Call):
-            stack += x.args
-        elif isinstance(x, A.Ident):
-            out.add(x.name)
+    for root in (it.path, it.value):
+        for x in walk(root):
+            if isinstance(x, LabelRef):
+                out.add(f'"{x.name}"')
+            elif isinstance(x, A.Ident):
+                out.add(x.name)
     return out
 
 

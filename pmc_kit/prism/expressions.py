@@ -17,7 +17,7 @@ import numpy as np
 from ..errors import PrismSyntaxError
 from . import ast as A
 
-__all__ = ["Compiled", "Scope", "compile_expr", "evaluate", "type_name"]
+__all__ = ["Compiled", "Scope", "compile_expr", "evaluate", "syntax_error", "type_name"]
 
 NUMERIC = ("int", "double")
 
@@ -47,8 +47,14 @@ class Scope:
     what: str = "expression"  # used in 'unknown identifier' messages
 
     def error(self, reason: str, node) -> PrismSyntaxError:
-        return PrismSyntaxError(reason, text=self.text, line=max(1, getattr(node, "line", 1)),
-                                column=max(1, getattr(node, "column", 1)), source=self.source)
+        return syntax_error(reason, node, self.text, self.source)
+
+
+def syntax_error(reason: str, node, text: str, source: str | None) -> PrismSyntaxError:
+    """A :class:`PrismSyntaxError` at ``node``'s position (line and column, at least 1)
+    in ``text``."""
+    return PrismSyntaxError(reason, text=text, line=max(1, getattr(node, "line", 1) or 1),
+                            column=max(1, getattr(node, "column", 1) or 1), source=source)
 
 
 def type_name(t: str) -> str:

@@ -1,19 +1,28 @@
-"""State predicates over a built model: PRISM expressions over its variables, with
-label references (:func:`label_mask`), and the compile scope of a model's variables
-(:func:`state_variables`), with their types as the model records them."""
+"""State predicates over a built model.
+
+* :func:`label_mask`: a PRISM expression over the model's variables, with label
+  references (``x<=2 & !"C"``);
+* :func:`property_labels`: the propositions of a property
+  (:class:`~pmc_kit.prism.props.PropertySpec`);
+* :func:`state_variables`: the compile scope of the model's variables, with their
+  types as the model records them (``SparseMDP.variable_types``).
+"""
 
 from __future__ import annotations
 
 import re
+from typing import Mapping
 
 import numpy as np
 
 from ..errors import PrismSyntaxError
 from ..explicit.mdp import SparseMDP
-from .expressions import Scope, compile_expr, evaluate
+from . import ast as A
+from .constants import parse_constants, resolve_constants
+from .expressions import Scope, compile_expr, evaluate, syntax_error
 from .parse import parse_expression
 
-__all__ = ["label_mask", "state_variables"]
+__all__ = ["label_mask", "property_labels", "state_variables"]
 
 _LABEL_REF = re.compile(r'"([^"\n]*)"')
 
@@ -76,3 +85,68 @@ def label_mask(model: SparseMDP, expr: str, *, source: str | None = None) -> np.
         raise PrismSyntaxError(f"a state predicate must be Boolean, not {c.type}", text=expr,
                                line=1, column=1, source=source)
     return evaluate(c, S2, n)
+
+
+def property_labels(spec, model, program: A.Program | None = None,
+                    constants=None, *, extra_labels: Mapping[str, np.ndarray] | None = None
+                    ) -> dict[str, np.ndarray]:
+    """``bool[n]`` masks of every proposition of ``spec.path`` on ``model``.
+
+    Expression atoms may use the model's variables, the program's formulas and
+    constants (``program``, with ``constants`` for its undefined ones, as given to
+    :func:`~pmc_kit.prism.build_model`) and the properties file's definitions.
+    Label atoms are labels of the properties file, ``extra_labels`` (name ->
+    ``bool[n]``, e.g. the CLI's ``--ap`` definitions) or the model's labels.
+    Raises :class:`PrismSyntaxError` (with the position in the property) for
+    unknown identifiers or labels and for atoms that are not Boolean.
+    """
+    consts: dict = {}
+    formulas: dict = {}
+    if program is not None:
+        given = parse_constants(constants)
+        mine = {k: v for k, v in given.items() if program.constant(k) is not None}
+        consts.update(resolve_constants(program, mine))
+        formulas.update({f.name: f.expr for f in program.formulas})
+    consts.update(spec.constants)
+    formulas.update(spec.formulas)
+    variables, S = state_variables(model)
+    n = model.num_states
+    text, source = spec.doc or spec.text, spec.source
+    scope = Scope(consts, variables, formulas, text, source, "property")
+
+    def mask(e: A.Expr, what: str) -> np.ndarray:
+        for ident in A.ident_nodes(e):
+            nm = ident.name
+            if nm in variables or nm in consts or nm in formulas:
+                continue
+            hint = ""
+            if nm in model.labels or nm in spec.labels:
+                hint = f' (a label is written in quotes: "{nm}")'
+            known = ", ".join(sorted(variables)) or "none"
+            raise syntax_error(f"unknown identifier {nm!r} in the property{hint}; the model's "
+                         f"variables are: {known}", ident, text, source)
+        c = compile_expr(e, scope)
+        if c.type != "bool":
+            line, col = A.start_position(e)
+            raise PrismSyntaxError(f"{what} must be Boolean, not {c.type}", text=text, line=line,
+                                   column=col, source=source)
+        return evaluate(c, S, n)
+
+    out: dict[str, np.ndarray] = {}
+    for name, atom in spec.atoms.items():
+        if isinstance(atom, str):
+            if atom in spec.labels:
+                out[name] = mask(spec.labels[atom], f"label {atom!r}")
+            elif extra_labels is not None and atom in extra_labels:
+                out[name] = np.asarray(extra_labels[atom], dtype=bool)
+            elif atom in model.labels:
+                out[name] = np.asarray(model.labels[atom], dtype=bool)
+            else:
+                line, col = spec.positions.get(name, (1, 1))
+                names = set(model.labels) | set(extra_labels or ()) | set(spec.labels)
+                known = ", ".join(f'"{k}"' for k in sorted(names)) or "none"
+                raise PrismSyntaxError(f'unknown label "{atom}" (the model has: {known})',
+                                       text=text, line=line, column=col, source=source)
+        else:
+            out[name] = mask(atom, f"the state formula {name}")
+    return out

@@ -7,7 +7,8 @@ formula is a PRISM expression tree (:mod:`pmc_kit.prism.ast`) that may also cont
 :class:`PathOp` (temporal operators, with an optional :class:`TimeBound`) and
 :class:`LabelRef` (quoted labels) nodes; :mod:`pmc_kit.prism.props` turns it into an
 LTL formula over propositions.  As in :mod:`pmc_kit.prism.ast`, nodes are immutable
-and their positions do not take part in equality.
+and their positions do not take part in equality; :func:`walk` visits every node
+of a property's tree.
 """
 
 from __future__ import annotations
@@ -16,7 +17,7 @@ from dataclasses import dataclass, field
 
 from . import ast as A
 
-__all__ = ["LabelRef", "TimeBound", "PathOp", "RawProperty"]
+__all__ = ["LabelRef", "TimeBound", "PathOp", "RawProperty", "children", "walk"]
 
 _pos = dict(default=0, compare=False, repr=False)
 
@@ -65,3 +66,16 @@ class RawProperty:
     text: str                # the property's own text (without the name)
     line: int = 0
     column: int = 0
+
+
+def children(x) -> tuple:
+    """The direct subtrees of a node of a path formula: operands, and the bounds of
+    a temporal operator."""
+    if isinstance(x, PathOp):
+        return x.args if x.bound is None else x.args + (x.bound.low, x.bound.high)
+    return A.children(x)
+
+
+def walk(e):
+    """Every node of a path formula (or expression) tree, as :func:`pmc_kit.prism.ast.walk`."""
+    return A.walk(e, children)

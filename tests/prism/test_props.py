@@ -18,7 +18,7 @@ from pmc_kit.errors import ModelError, PmcKitError, PrismSyntaxError, SourceErro
 from pmc_kit.ltl import And, Ap, F, G, Implies, Not, Or, U, X, parse_ltl
 from pmc_kit.prism import (UnsupportedPropertyError, build_model, is_property, parse_prism,
                            parse_properties, parse_property, property_labels)
-from pmc_kit.prism.props import expr_text
+from pmc_kit.prism.path_ltl import expr_text
 from stormrun import HAVE_STORM, storm
 
 HERE = Path(__file__).resolve().parent
