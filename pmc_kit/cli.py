@@ -568,7 +568,8 @@ def _check_properties(model, formula, props_file, const, aps, precision, method,
     from .prism import build_model, constant_sweep
     from .prism.ast import Constant
     from .prism.constants import format_constants
-    from .prism.parse import RawProperty, parse_properties_raw
+    from .prism.parse import parse_properties_raw
+    from .prism.property_ast import RawProperty
     from .prism.props import specs_from_raw
 
     t_start = _time.perf_counter()
@@ -684,7 +685,8 @@ def verify_cmd(model, formula, policy, const, direction, aps, horizon, reward_na
     if is_property(formula):
         from .prism import build_model, constant_sweep, property_labels
         from .prism.ast import Constant
-        from .prism.parse import RawProperty, parse_properties_raw
+        from .prism.parse import parse_properties_raw
+        from .prism.property_ast import RawProperty
         from .prism.props import specs_from_raw
 
         prog = _read_program(model)

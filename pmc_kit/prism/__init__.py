@@ -1,5 +1,18 @@
 """The PRISM front end: parse PRISM models and build them into explicit models.
 
+The modules, each using only those listed before it:
+
+* ``ast``, ``property_ast``: syntax trees of models and of properties;
+* ``expressions``: type checking and compilation of expressions to numpy;
+* ``steps``: step-bounded path formulas;
+* ``parse``: the parsers (text -> syntax trees);
+* ``constants``: the constants of models and properties files;
+* ``semantics``: modules, the variable table and the compiled commands of a program;
+* ``labels``: state predicates and property propositions on a built model;
+* ``path_ltl``, ``props``: properties as LTL (:class:`PropertySpec`);
+* ``transitions``, ``explore``, ``overlap``, ``build``: the explicit-state builder;
+* ``rewards``: reward structures on a built model.
+
 >>> from pmc_kit.prism import parse_prism, build_model
 >>> prog = parse_prism("dtmc module m x : [0..1] init 0; [] x=0 -> 0.5:(x'=1) + 0.5:true; "
 ...                    "[] x=1 -> true; endmodule")

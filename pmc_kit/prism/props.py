@@ -24,12 +24,14 @@ ones, a prefix operator takes everything to its right up to ``U W R``, ``]`` or
 ``)`` (``F a & G b`` is ``F (a & G b)``), and ``U W R`` bind loosest and are
 non-associative (``"a" | "b" U "c"`` is ``("a" | "b") U "c"``).
 
-:func:`parse_properties` turns the text into :class:`PropertySpec` objects whose
+:func:`parse_properties` parses the text (:func:`~pmc_kit.prism.parse.parse_properties_raw`)
+and turns it into :class:`PropertySpec` objects (:func:`specs_from_raw`) whose
 ``path`` is a :class:`~pmc_kit.ltl.Formula` over proposition names: a label atom
 is the label's name, and each maximal temporal-free, label-free subexpression is
 one proposition named by its canonical text (``"s1=4"``, ``"x<=N-2 & y>1"``; a
-bare identifier ``b`` becomes ``"(b)"`` so that it cannot clash with a label).
-:func:`property_labels` evaluates every proposition on a built model, ready for
+bare identifier ``b`` becomes ``"(b)"`` so that it cannot clash with a label; see
+:mod:`pmc_kit.prism.path_ltl`).  :func:`~pmc_kit.prism.labels.property_labels`
+evaluates every proposition on a built model, ready for
 ``check(model, spec.path, maximize=spec.maximize_for(model), labels=...)``.
 
 >>> from pmc_kit.prism import parse_property

@@ -19,7 +19,8 @@ from pmc_kit.checker.sweep import property_row
 from pmc_kit.errors import PmcKitError
 from pmc_kit.prism import build_model, constant_sweep, parse_prism
 from pmc_kit.prism.ast import Constant
-from pmc_kit.prism.parse import RawProperty, parse_properties_raw
+from pmc_kit.prism.parse import parse_properties_raw
+from pmc_kit.prism.property_ast import RawProperty
 from pmc_kit.prism.props import specs_from_raw
 from resultfiles import parse_value, read
 

@@ -387,6 +387,12 @@ def test_full_space_strategy_gives_the_same_model(name):
         assert np.array_equal(a.labels[k], b.labels[k])
 
 
+def test_explore_options_refuse_an_unknown_strategy():
+    from pmc_kit.errors import OptionError
+    with pytest.raises(OptionError, match="strategy must be one of auto, layered, full"):
+        ExploreOptions(strategy="fast")
+
+
 def test_full_space_falls_back_for_errors_in_reachable_states():
     full = ExploreOptions(strategy="full")
     text = "dtmc\nmodule m\n  x : [0..3] init 0;\n  [] x<3 -> (x'=x+1);\n  [] x=3 -> (x'=x+1);\nendmodule\n"
