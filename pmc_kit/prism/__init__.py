@@ -8,8 +8,8 @@ The modules, each using only those listed before it:
 * ``parse``: the parsers (text -> syntax trees);
 * ``constants``: the constants of models and properties files;
 * ``semantics``: modules, the variable table and the compiled commands of a program;
-* ``labels``: state predicates and property propositions on a built model;
 * ``path_ltl``, ``props``: properties as LTL (:class:`PropertySpec`);
+* ``labels``: state predicates and property propositions on a built model;
 * ``transitions``, ``explore``, ``overlap``, ``build``: the explicit-state builder;
 * ``rewards``: reward structures on a built model.
 

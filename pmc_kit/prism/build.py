@@ -47,8 +47,8 @@ def build(program: A.Program, constants: Mapping[str, object] | None = None, *,
           fix_deadlocks: bool = True, max_states: int | None = None,
           options: ExploreOptions | None = None) -> BuildResult:
     """Build ``program`` and return the model with build information (see
-    :func:`build_model`); ``seconds`` is the time of the exploration, after the
-    program is compiled."""
+    :func:`build_model`); ``seconds`` is the time from the compiled program to the
+    model (initial states, exploration, labels)."""
     sem = Semantics(program, constants)
     t0 = time.perf_counter()
     init_codes = unique(sem.initial_codes())

@@ -17,7 +17,7 @@ import numpy as np
 from ..errors import PrismSyntaxError
 from . import ast as A
 
-__all__ = ["Compiled", "Scope", "compile_expr", "evaluate", "syntax_error", "type_name"]
+__all__ = ["Compiled", "Scope", "compile_expr", "evaluate", "syntax_error"]
 
 NUMERIC = ("int", "double")
 
@@ -55,10 +55,6 @@ def syntax_error(reason: str, node, text: str, source: str | None) -> PrismSynta
     in ``text``."""
     return PrismSyntaxError(reason, text=text, line=max(1, getattr(node, "line", 1) or 1),
                             column=max(1, getattr(node, "column", 1) or 1), source=source)
-
-
-def type_name(t: str) -> str:
-    return {"int": "int", "double": "double", "bool": "bool"}[t]
 
 
 def _const(t: str, v) -> Compiled:

@@ -21,6 +21,7 @@ from . import ast as A
 from .constants import parse_constants, resolve_constants
 from .expressions import Scope, compile_expr, evaluate, syntax_error
 from .parse import parse_expression
+from .props import PropertySpec
 
 __all__ = ["label_mask", "property_labels", "state_variables"]
 
@@ -87,7 +88,7 @@ def label_mask(model: SparseMDP, expr: str, *, source: str | None = None) -> np.
     return evaluate(c, S2, n)
 
 
-def property_labels(spec, model, program: A.Program | None = None,
+def property_labels(spec: PropertySpec, model, program: A.Program | None = None,
                     constants=None, *, extra_labels: Mapping[str, np.ndarray] | None = None
                     ) -> dict[str, np.ndarray]:
     """``bool[n]`` masks of every proposition of ``spec.path`` on ``model``.
