@@ -52,14 +52,12 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-import scipy.sparse as sp
-import scipy.sparse.linalg as spla
 
-from .._arrays import unique
 from ..errors import LimitExceeded, ModelError
-from .graph import (_mask, _prefix_counts, all_successors_in, choices_of_states, exists_reach,
+from .graph import (_mask, all_successors_in, choices_of_states, exists_reach,
                     prob0a, prob0e, prob1a, prob1e, structure)
 from .mec import mec_decomposition
+from .policyiter import compact_matrix, first_per_group, group_offsets, policy_iteration
 from .topo import topological_bounds
 
 __all__ = [
@@ -136,23 +134,6 @@ def state_set(model, spec, *, default: bool | None = None) -> np.ndarray:
 
 
 # --------------------------------------------------------------------------- helpers
-def _group_offsets(keys: np.ndarray) -> np.ndarray:
-    """Start index of each run of equal (sorted) keys."""
-    if keys.size == 0:
-        return np.zeros(0, np.int64)
-    return np.flatnonzero(np.r_[True, keys[1:] != keys[:-1]])
-
-
-def _first_per_group(flag: np.ndarray, group: np.ndarray, num_groups: int) -> np.ndarray:
-    """Index of the first ``True`` of ``flag`` per group (``-1`` if none); ``group`` sorted."""
-    out = np.full(num_groups, -1, np.int64)
-    idx = np.flatnonzero(flag)
-    g = group[idx]
-    _, first = unique(g, return_index=True)
-    out[g[first]] = idx[first]
-    return out
-
-
 def _first_choices(S) -> np.ndarray:
     return S.rg[:-1].astype(np.int32)
 
@@ -165,124 +146,7 @@ def _check_method(S, method: str) -> None:
         raise ValueError("method 'linear' needs a DTMC (exactly one choice per state)")
 
 
-# --------------------------------------------------------------------------- policy iteration
-def _warm_policy(S, ms, chs, cpos, offs, const, reward, maximize, init, iterations):
-    """A good proper starting policy for policy iteration.
-
-    Runs up to ``iterations`` rounds of plain value iteration from 0, takes the
-    greedy policy and reverts to ``init`` every state that could not leave
-    ``ms`` under it.  ``init`` must move strictly closer to the complement of
-    ``ms`` (an attractor policy), which makes the repaired policy proper: states
-    kept greedy only reach greedy states that leave ``ms`` with probability 1,
-    reverted states follow the attractor to the exit or to such states.
-    """
-    pos = np.full(S.n, -1, np.int64)
-    pos[ms] = np.arange(len(ms))
-    B, b = _compact_matrix(S.matrix, chs, pos, len(ms), const)
-    if reward is not None:
-        b = b + reward[chs]
-    red = np.maximum.reduceat if maximize else np.minimum.reduceat
-    x = np.zeros(len(ms))
-    q = b
-    for _ in range(iterations):
-        q = B @ x + b
-        xn = red(q, offs)
-        done = np.max(np.abs(xn - x)) <= 1e-12 * max(1.0, float(np.max(np.abs(xn))))
-        x = xn
-        if done:
-            break
-    q = B @ x + b
-    best = red(q, offs)
-    first = _first_per_group(q == best[cpos], cpos, len(ms))
-    pol = chs[first]
-    # repair: states that cannot leave ms under the greedy policy
-    inside = np.zeros(S.n, bool)
-    inside[ms] = True
-    mask = np.zeros(S.c, bool)
-    mask[pol] = True
-    ok = exists_reach(S, ~inside, inside, mask)
-    bad = ~ok[ms]
-    pol[bad] = np.asarray(init, dtype=np.int64)[bad]
-    return pol
-
-
-def _policy_iteration(S, ms: np.ndarray, chs: np.ndarray, const: np.ndarray,
-                      reward: np.ndarray | None, maximize: bool, init: np.ndarray,
-                      max_iterations: int, tol: float = 1e-12,
-                      warm_iterations: int = 0) -> tuple[np.ndarray, np.ndarray, int]:
-    """Policy iteration on the states ``ms`` with allowed choices ``chs`` (sorted by state).
-
-    Values outside ``ms`` are fixed to ``const``; ``reward`` (per choice) is added
-    per step.  ``init`` is a proper initial choice per ``ms`` state, moving
-    towards the complement of ``ms``; with ``warm_iterations > 0`` the start is
-    improved by value iteration first (see :func:`_warm_policy`).  Only strict
-    improvements are taken, which keeps the policy proper.  Returns
-    ``(values float64[n], policy int64[len(ms)], evaluations)``.
-    """
-    n = S.n
-    A = S.matrix
-    pos = np.full(n, -1, np.int64)
-    pos[ms] = np.arange(len(ms))
-    cpos = pos[S.choice_state[chs]]
-    offs = _group_offsets(cpos)
-    if len(offs) != len(ms):
-        raise RuntimeError("internal error: a state has no allowed choice")
-    if warm_iterations > 0 and len(chs) > len(ms):
-        pol = _warm_policy(S, ms, chs, cpos, offs, const, reward, maximize, init,
-                           warm_iterations)
-    else:
-        pol = np.asarray(init, dtype=np.int64).copy()
-    A_all = A[chs]
-    r_all = reward[chs] if reward is not None else None
-    red = np.maximum.reduceat if maximize else np.minimum.reduceat
-    eye = sp.identity(len(ms), format="csr")
-    for it in range(1, max_iterations + 1):
-        P = A[pol]
-        rhs = P @ const
-        if reward is not None:
-            rhs = rhs + reward[pol]
-        M = (eye - P[:, ms]).tocsc()
-        x = np.atleast_1d(np.asarray(spla.spsolve(M, rhs), dtype=np.float64))
-        if not np.all(np.isfinite(x)):
-            raise RuntimeError("internal error: singular system in policy evaluation "
-                               "(the policy is not proper)")
-        v = const.astype(np.float64).copy()
-        v[ms] = x
-        q = A_all @ v
-        if r_all is not None:
-            q = q + r_all
-        best = red(q, offs)
-        scale = tol * np.maximum(1.0, np.abs(x))
-        improve = best > x + scale if maximize else best < x - scale
-        if not improve.any():
-            return v, pol, it
-        is_best = (q == best[cpos]) & improve[cpos]
-        first = _first_per_group(is_best, cpos, len(ms))
-        sel = np.flatnonzero(improve)
-        pol[sel] = chs[first[sel]]
-    raise LimitExceeded(f"policy iteration did not converge within {max_iterations} iterations")
-
-
 # --------------------------------------------------------------------------- interval iteration
-def _compact_matrix(A, rows: np.ndarray, col_map: np.ndarray, num_cols: int,
-                    const: np.ndarray) -> tuple[sp.csr_matrix, np.ndarray]:
-    """Rows ``rows`` of ``A`` with columns renumbered by ``col_map`` (``-1``: constant column).
-
-    Returns ``(B, b)`` with ``A[rows] @ x == B @ y + b`` when ``x[j] = y[col_map[j]]``
-    for mapped columns and ``x[j] = const[j]`` for the others.
-    """
-    sub = A[rows]
-    b = sub @ const
-    idt = sub.indices.dtype
-    cm = col_map.astype(idt)[sub.indices]
-    keep = cm >= 0
-    if keep.all():
-        return sp.csr_matrix((sub.data, cm, sub.indptr), shape=(len(rows), num_cols)), b
-    indptr = _prefix_counts(keep)[sub.indptr].astype(idt, copy=False)
-    B = sp.csr_matrix((sub.data[keep], cm[keep], indptr), shape=(len(rows), num_cols))
-    return B, b
-
-
 def _quotient(S, ms: np.ndarray, one: np.ndarray, maximize: bool, collapse: bool):
     """The iteration system on the undecided states ``ms`` (MECs collapsed for ``Pmax``).
 
@@ -316,11 +180,11 @@ def _quotient(S, ms: np.ndarray, one: np.ndarray, maximize: bool, collapse: bool
         group[ms] = np.arange(len(ms))
         gch = group[cst]
         num_groups = len(ms)
-    offs = _group_offsets(gch)
+    offs = group_offsets(gch)
     if len(offs) != num_groups:
         raise RuntimeError("internal error: an end component without leaving choice "
                            "among the undecided states")
-    B, b = _compact_matrix(S.matrix, chs, group, num_groups, one.astype(np.float64))
+    B, b = compact_matrix(S.matrix, chs, group, num_groups, one.astype(np.float64))
     return group, B, b, offs, num_groups
 
 
@@ -460,8 +324,8 @@ def _scheduler_max(S, target, one, maybe, lower, upper, one_choices) -> np.ndarr
             chs = choices_of_states(S, rest)
             q = S.matrix[chs] @ (0.5 * (lower + upper))
             cp = np.searchsorted(rest, S.choice_state[chs])
-            best = np.maximum.reduceat(q, _group_offsets(cp))
-            first = _first_per_group(q >= best[cp], cp, len(rest))
+            best = np.maximum.reduceat(q, group_offsets(cp))
+            first = first_per_group(q >= best[cp], cp, len(rest))
             sched[rest] = chs[first]
     return sched
 
@@ -474,15 +338,15 @@ def _scheduler_min(S, target, zero, maybe, values, stay) -> np.ndarray:
         chs = choices_of_states(S, ms)
         q = S.matrix[chs] @ values
         cp = np.searchsorted(ms, S.choice_state[chs])
-        best = np.minimum.reduceat(q, _group_offsets(cp))
-        first = _first_per_group(q <= best[cp], cp, len(ms))
+        best = np.minimum.reduceat(q, group_offsets(cp))
+        first = first_per_group(q <= best[cp], cp, len(ms))
         sched[ms] = chs[first]
     zs = np.flatnonzero(zero & stay & ~target)
     if zs.size:
         chs = choices_of_states(S, zs)
         inside = all_successors_in(S, zero)[chs]
         cp = np.searchsorted(zs, S.choice_state[chs])
-        first = _first_per_group(inside, cp, len(zs))
+        first = first_per_group(inside, cp, len(zs))
         ok = first >= 0
         sched[zs[ok]] = chs[first[ok]]
     return sched
@@ -556,7 +420,7 @@ def reach_prob(model, target, stay=None, *, maximize: bool = True, method: str =
         else:
             init = S.rg[ms]  # every policy is proper on the undecided states
         if ms.size:
-            values, pol, iters = _policy_iteration(S, ms, chs, const, None, maximize, init,
+            values, pol, iters = policy_iteration(S, ms, chs, const, None, maximize, init,
                                                    max_iterations, warm_iterations=warm_start)
         else:
             values, pol, iters = const, np.zeros(0, np.int64), 0
@@ -610,13 +474,13 @@ def bounded_reach(model, target, steps: int, stay=None, *, maximize: bool = True
     chs = choices_of_states(S, act)
     pos = np.full(S.n, -1, np.int64)
     pos[act] = np.arange(len(act))
-    B, b = _compact_matrix(S.matrix, chs, pos, len(act), x)
+    B, b = compact_matrix(S.matrix, chs, pos, len(act), x)
     y = np.zeros(len(act))
     if len(chs) == len(act):
         for _ in range(steps):
             y = B @ y + b
     else:
-        offs = _group_offsets(S.choice_state[chs])
+        offs = group_offsets(S.choice_state[chs])
         red = np.maximum.reduceat if maximize else np.minimum.reduceat
         for _ in range(steps):
             y = red(B @ y + b, offs)
@@ -657,12 +521,12 @@ def expected_reward(model, target, state_reward=None, choice_reward=None, *,
     chs = choices_of_states(S, ms)
     chs = chs[allowed[chs]]
     if maximize:
-        init = chs[_group_offsets(S.choice_state[chs])] if ms.size else np.zeros(0, np.int64)
+        init = chs[group_offsets(S.choice_state[chs])] if ms.size else np.zeros(0, np.int64)
     else:
         init = pchoices[ms]
     const = np.zeros(S.n)
     if ms.size:
-        values, pol, iters = _policy_iteration(S, ms, chs, const, r, maximize, init,
+        values, pol, iters = policy_iteration(S, ms, chs, const, r, maximize, init,
                                                max_iterations, warm_iterations=warm_start)
     else:
         values, pol, iters = const, np.zeros(0, np.int64), 0

@@ -111,7 +111,7 @@ def test_quotient_levels_are_topological():
         m = _layered(rng, layers=int(rng.integers(2, 12)), width=int(rng.integers(1, 6)),
                      p_back=float(rng.choice([0.0, 0.1])))
         from pmc_kit.checker.graph import structure
-        from pmc_kit.checker.reach import _group_offsets
+        from pmc_kit.checker.policyiter import group_offsets as _group_offsets
         S = structure(m)
         B = S.matrix
         offs = _group_offsets(S.choice_state)
@@ -226,7 +226,7 @@ def test_no_scheduler_same_values():
 
 def test_catch_all_level_is_used(monkeypatch):
     from pmc_kit.checker.graph import structure
-    from pmc_kit.checker.reach import _group_offsets
+    from pmc_kit.checker.policyiter import group_offsets as _group_offsets
     m = _layered(np.random.default_rng(3), layers=10, width=2)
     S = structure(m)
     offs = _group_offsets(S.choice_state)
