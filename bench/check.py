@@ -2,6 +2,7 @@
 
 Usage:  python bench/check.py [--sizes 50,100,200,400] [--timeout 600]
                               [--method topological] [--storm default,sound,unsound]
+                              [--scheduler]
 
 For every model and task it runs pmc_kit's whole pipeline (build, translate, product,
 end components, solve) and Storm's (stormpy: build the PRISM file, check the LTL
@@ -57,10 +58,11 @@ from pmc_kit.checker.ltl import check
 import pmc_kit.automata  # loaded up front, as Storm's side imports stormpy before timing
 t_import = time.perf_counter() - t0
 path, formula, method = sys.argv[1], sys.argv[2], sys.argv[3]
+want_scheduler = sys.argv[5] == "1"
 t0 = time.perf_counter()
 m = load_prism(path)
 t_build = time.perf_counter() - t0
-r = check(m, formula, scheduler=False, method=method)
+r = check(m, formula, scheduler=want_scheduler, method=method)
 total = time.perf_counter() - t0
 print(json.dumps({"value": r.value, "bound": r.bound, "states": m.num_states,
                   "prod_states": r.product.num_states, "dra": r.product.dra.num_states,
@@ -69,9 +71,11 @@ print(json.dumps({"value": r.value, "bound": r.bound, "states": m.num_states,
 """
 
 
-def ours(path: str, formula: str, timeout: float, method: str, malloc: str = "tuned") -> dict:
+def ours(path: str, formula: str, timeout: float, method: str, malloc: str = "tuned",
+         scheduler: bool = False) -> dict:
     try:
-        r = subprocess.run([sys.executable, "-c", OURS, path, formula, method, malloc],
+        r = subprocess.run([sys.executable, "-c", OURS, path, formula, method, malloc,
+                            "1" if scheduler else "0"],
                            capture_output=True, text=True, timeout=timeout)
     except subprocess.TimeoutExpired:
         return {"error": f"timeout after {timeout:g} s"}
@@ -168,18 +172,21 @@ def main() -> None:
     ap.add_argument("--only", help="run only the PRISM model with this name (skips the grids)")
     ap.add_argument("--repeat", type=int, default=1, help="runs per side (medians reported)")
     ap.add_argument("--malloc", choices=["tuned", "default"], default="tuned")
+    ap.add_argument("--scheduler", action="store_true",
+                    help="ours also computes the optimal scheduler (phase 'scheduler')")
     args = ap.parse_args()
     modes = [x for x in args.storm.split(",") if x]
     print(f"# machine: {platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}"
           f"; ours: method={args.method}, absolute precision 1e-10, malloc {args.malloc}"
+          f"{', with scheduler' if args.scheduler else ''}"
           f"; medians of {args.repeat} run(s)")
     head = "".join(f" {'storm ' + m + ' s':>18} {'ratio':>6}" for m in modes)
     print(f"# {'model':<14} {'task':<8} {'states':>9} {'prod':>9} {'ours s':>8}{head} "
           f"{'ours value':>14} {'storm value':>14} {'ours MB':>8} {'storm MB':>8}")
 
     def one(path, formula, name, task):
-        a = _median_run(lambda: ours(path, formula, args.timeout, args.method, args.malloc),
-                        args.repeat)
+        a = _median_run(lambda: ours(path, formula, args.timeout, args.method, args.malloc,
+                                     args.scheduler), args.repeat)
         bs = [_median_run(lambda: storm(path, formula, args.timeout, m), args.repeat)
               for m in modes]
         row(name, task, a, bs)
@@ -220,7 +227,7 @@ def row(name: str, task: str, a: dict, bs: list[dict]) -> None:
     print(f"  {name:<14} {task:<8} {a['states']:>9} {a['prod_states']:>9} {a['total']:>8.3f}{cols} "
           f"{a['value']:>14.10f} {sv} {a['rss_mb']:>8.0f} {smb:>8.0f}", flush=True)
     extra = {k: round(v, 3) for k, v in a.items()
-             if k in ("build", "translate", "product", "mec", "solve")}
+             if k in ("build", "translate", "product", "mec", "solve", "scheduler")}
     extra.update({f"storm_{i}": (round(b["build"], 3), round(b["check"], 3))
                   for i, b in enumerate(ok)})
     if "runs" in a:

@@ -30,10 +30,11 @@ import numpy as np
 
 from .._arrays import unique
 from ..explicit.mdp import SparseMDP
-from .graph import bottom_sccs, exists_reach, structure
+from .graph import bottom_sccs, structure
 from .mec import mec_decomposition
 from .product import Product, build_product
 from .reach import DEFAULT_PRECISION, ReachResult, reach_prob
+from .schedulers import component_stay_choices
 
 __all__ = ["CheckResult", "check", "accepting_components", "Method", "METHODS"]
 
@@ -68,7 +69,8 @@ class CheckResult:
         An optimal choice (index into the product's choices, which mirror the
         model's) for every product state.
     seconds : dict
-        Time per phase: ``translate``, ``product``, ``mec``, ``solve``.
+        Time per phase: ``translate``, ``product``, ``mec``, ``solve`` (and ``scheduler``
+        when one was computed).
     """
 
     value: float
@@ -128,7 +130,8 @@ def _cycle_candidates(dra, i: int) -> np.ndarray:
     return ~fin & cyclic & with_inf[lab]
 
 
-def accepting_components(product: Product) -> tuple[np.ndarray, int, np.ndarray]:
+def accepting_components(product: Product, *, scheduler: bool = True
+                         ) -> tuple[np.ndarray, int, np.ndarray]:
     """Accepting end components (MDP) or bottom SCCs (DTMC) of a Rabin product.
 
     Returns
@@ -138,15 +141,24 @@ def accepting_components(product: Product) -> tuple[np.ndarray, int, np.ndarray]
     count : int
         Number of accepting components (counted per pair).
     stay_choice : int32[N]
-        For accepting states, a choice that stays in the component and moves towards
-        its ``Inf`` states (so following it visits them infinitely often almost
-        surely); ``-1`` elsewhere.
+        For accepting states, a choice that stays in the component and minimises the
+        expected number of steps to the next ``Inf`` state (so following it visits them
+        infinitely often, as often as possible); ``-1`` elsewhere, and everywhere with
+        ``scheduler=False`` (which skips that computation).
     """
+    acc, count, parts = _components(product)
+    stay = _stay_choices(product, parts) if scheduler else np.full(len(acc), -1, np.int32)
+    return acc, count, stay
+
+
+def _components(product: Product):
+    """``(accepting, count, parts)``: ``parts`` lists per Rabin pair with accepting
+    components ``(states, choices staying inside or None for a DTMC, Inf states)``."""
     mdp = product.mdp
     S = structure(mdp)
     N = mdp.num_states
     acc = np.zeros(N, bool)
-    stay = np.full(N, -1, np.int32)
+    parts = []
     count = 0
     for i in range(product.fin.shape[0]):
         # no Fin_i state, and an automaton state on a cycle through Inf_i avoiding Fin_i
@@ -177,25 +189,24 @@ def accepting_components(product: Product) -> tuple[np.ndarray, int, np.ndarray]
         if not in_acc.any():
             continue
         count += int(good.sum())
-        target = in_acc & product.inf[i]
-        _, ch = exists_reach(S, target, in_acc, choice_mask, return_choices=True)
-        # Inf states (and any state left without a choice) take their first choice
-        # inside the component
-        need = in_acc & (ch < 0)
-        if need.any():
-            if choice_mask is None:
-                ch[need] = S.rg[:-1][need]
-            else:
-                cs = S.choice_state
-                cand = np.flatnonzero(choice_mask & need[cs])
-                st, first = unique(cs[cand], return_index=True)
-                ch[st] = cand[first]
+        acc |= in_acc
+        parts.append((in_acc, choice_mask, product.inf[i]))
+    return acc, count, parts
+
+
+def _stay_choices(product: Product, parts) -> np.ndarray:
+    """The stay choice of every accepting state (see :func:`accepting_components`)."""
+    S = structure(product.mdp)
+    stay = np.full(S.n, -1, np.int32)
+    done = np.zeros(S.n, bool)
+    for in_acc, choice_mask, inf in parts:
         # a state in components of several pairs keeps the choice of the first pair: that
         # choice never leaves the first pair's component, so the run stays accepting
-        fresh = in_acc & ~acc
+        fresh = in_acc & ~done
+        ch = component_stay_choices(S, in_acc, choice_mask, inf)
         stay[fresh] = ch[fresh]
-        acc |= in_acc
-    return acc, count, stay
+        done |= in_acc
+    return stay
 
 
 def _translate(formula):
@@ -261,20 +272,23 @@ def check(model: SparseMDP, formula, *, maximize: bool = True, method: Method = 
     prod = build_product(model, aut, labels=labels)
     seconds["product"] = time.perf_counter() - t0
     t0 = time.perf_counter()
-    acc, count, stay = accepting_components(prod)
+    acc, count, parts = _components(prod)
     seconds["mec"] = time.perf_counter() - t0
     t0 = time.perf_counter()
     solve_method = method if not (is_dtmc and method == "policy") else "linear"
     res = reach_prob(prod.mdp, acc, maximize=True, method=solve_method, precision=precision,
                      scheduler=scheduler and not is_dtmc)
-    seconds["solve"] = time.perf_counter() - t0
+    seconds["solve"] = time.perf_counter() - t0 - res.scheduler_seconds
     sched = None
     if scheduler:
+        t0 = time.perf_counter()
         if is_dtmc:
             sched = structure(prod.mdp).rg[:-1].astype(np.int32)
         else:
             sched = np.asarray(res.scheduler, dtype=np.int32).copy()
+            stay = _stay_choices(prod, parts)
             sched[acc] = stay[acc]
+        seconds["scheduler"] = time.perf_counter() - t0 + res.scheduler_seconds
     init = np.asarray(prod.mdp.initial)
     vals, lo, hi = res.values[init], res.lower[init], res.upper[init]
     if negate:

@@ -152,5 +152,9 @@ def policy_iteration(S, ms: np.ndarray, chs: np.ndarray, const: np.ndarray,
         is_best = (q == best[cpos]) & improve[cpos]
         first = first_per_group(is_best, cpos, len(ms))
         sel = np.flatnonzero(improve)
+        if np.array_equal(pol[sel], chs[first[sel]]):
+            # the "improvement" is the policy's own choice: rounding noise of the solve
+            # (large values), nothing left to switch
+            return v, pol, it
         pol[sel] = chs[first[sel]]
     raise LimitExceeded(f"policy iteration did not converge within {max_iterations} iterations")

@@ -49,6 +49,7 @@ choices, so it never idles in an end component.
 from __future__ import annotations
 
 import math
+import time
 from dataclasses import dataclass
 
 import numpy as np
@@ -57,7 +58,8 @@ from ..errors import LimitExceeded, ModelError
 from .graph import (_mask, all_successors_in, choices_of_states, exists_reach,
                     prob0a, prob0e, prob1a, prob1e, structure)
 from .mec import mec_decomposition
-from .policyiter import compact_matrix, first_per_group, group_offsets, policy_iteration
+from .policyiter import compact_matrix, group_offsets, policy_iteration
+from .schedulers import reach_scheduler
 from .topo import topological_bounds
 
 __all__ = [
@@ -75,8 +77,8 @@ __all__ = [
 DEFAULT_PRECISION = 1e-10
 #: Methods returning sound bounds within ``precision``.
 SOUND_METHODS = ("interval", "optimistic", "topological")
-#: Slack for comparing floating-point choice values when extracting schedulers.
-_SLACK = 1e-12
+#: Error allowed for the values of the exact methods when extracting schedulers.
+EXACT_SLACK = 1e-11
 
 
 @dataclass(frozen=True, eq=False)
@@ -102,6 +104,8 @@ class ReachResult:
         for every state.
     method : str
     maximize : bool
+    scheduler_seconds : float
+        Time spent computing ``scheduler`` (included in the caller's total).
     """
 
     values: np.ndarray
@@ -112,6 +116,7 @@ class ReachResult:
     scheduler: np.ndarray | None
     method: str
     maximize: bool = True
+    scheduler_seconds: float = 0.0
 
     def at(self, state: int) -> float:
         return float(self.values[state])
@@ -134,10 +139,6 @@ def state_set(model, spec, *, default: bool | None = None) -> np.ndarray:
 
 
 # --------------------------------------------------------------------------- helpers
-def _first_choices(S) -> np.ndarray:
-    return S.rg[:-1].astype(np.int32)
-
-
 def _check_method(S, method: str) -> None:
     if method not in SOUND_METHODS + ("policy", "linear"):
         raise ValueError(f"unknown method {method!r} (use 'interval', 'optimistic', "
@@ -299,59 +300,6 @@ def _optimistic_phase(bellman, lo, precision, max_iterations):
     return lo, np.ones_like(lo), it
 
 
-def _scheduler_max(S, target, one, maybe, lower, upper, one_choices) -> np.ndarray:
-    """Optimal Pmax scheduler: possibly-optimal choices that move towards the target."""
-    sched = _first_choices(S)
-    allowed = np.zeros(S.c, bool)
-    ms = np.flatnonzero(maybe)
-    if ms.size:
-        chs = choices_of_states(S, ms)
-        qU = S.matrix[chs] @ upper
-        ok = qU >= lower[S.choice_state[chs]] - _SLACK
-        allowed[chs[ok]] = True
-    one_nt = one & ~target
-    allowed |= all_successors_in(S, one) & one_nt[S.choice_state]
-    reached, ch = exists_reach(S, target, maybe | one, allowed, return_choices=True)
-    good = ch >= 0
-    sched[good] = ch[good]
-    missing = np.flatnonzero((maybe | one_nt) & ~good)
-    if missing.size:  # numerically unexpected: fall back to the greedy choice
-        if one_choices is not None:
-            oc = one_choices[missing]
-            sched[missing[oc >= 0]] = oc[oc >= 0]
-        rest = missing[~one[missing]]
-        if rest.size:
-            chs = choices_of_states(S, rest)
-            q = S.matrix[chs] @ (0.5 * (lower + upper))
-            cp = np.searchsorted(rest, S.choice_state[chs])
-            best = np.maximum.reduceat(q, group_offsets(cp))
-            first = first_per_group(q >= best[cp], cp, len(rest))
-            sched[rest] = chs[first]
-    return sched
-
-
-def _scheduler_min(S, target, zero, maybe, values, stay) -> np.ndarray:
-    """Optimal Pmin scheduler: greedy on the undecided states, stay in Pmin=0 on the zero states."""
-    sched = _first_choices(S)
-    ms = np.flatnonzero(maybe)
-    if ms.size:
-        chs = choices_of_states(S, ms)
-        q = S.matrix[chs] @ values
-        cp = np.searchsorted(ms, S.choice_state[chs])
-        best = np.minimum.reduceat(q, group_offsets(cp))
-        first = first_per_group(q <= best[cp], cp, len(ms))
-        sched[ms] = chs[first]
-    zs = np.flatnonzero(zero & stay & ~target)
-    if zs.size:
-        chs = choices_of_states(S, zs)
-        inside = all_successors_in(S, zero)[chs]
-        cp = np.searchsorted(zs, S.choice_state[chs])
-        first = first_per_group(inside, cp, len(zs))
-        ok = first >= 0
-        sched[zs[ok]] = chs[first[ok]]
-    return sched
-
-
 # --------------------------------------------------------------------------- public API
 def reach_prob(model, target, stay=None, *, maximize: bool = True, method: str = "interval",
                precision: float = DEFAULT_PRECISION, max_iterations: int = 1_000_000,
@@ -387,13 +335,9 @@ def reach_prob(model, target, stay=None, *, maximize: bool = True, method: str =
         raise ValueError("precision must be positive")
     tgt = state_set(model, target)
     sty = state_set(model, stay, default=True)
-    one_choices = None
     if maximize:
         zero = prob0a(S, tgt, sty)
-        if scheduler or method not in SOUND_METHODS:
-            one, one_choices = prob1e(S, tgt, sty, return_choices=True, reach=~zero)
-        else:
-            one = prob1e(S, tgt, sty, reach=~zero)
+        one = prob1e(S, tgt, sty, reach=~zero)
     else:
         zero = prob0e(S, tgt, sty)
         one = prob1a(S, tgt, sty, pmin_zero=zero)
@@ -420,30 +364,26 @@ def reach_prob(model, target, stay=None, *, maximize: bool = True, method: str =
         else:
             init = S.rg[ms]  # every policy is proper on the undecided states
         if ms.size:
-            values, pol, iters = policy_iteration(S, ms, chs, const, None, maximize, init,
-                                                   max_iterations, warm_iterations=warm_start)
+            values, _, iters = policy_iteration(S, ms, chs, const, None, maximize, init,
+                                                max_iterations, warm_iterations=warm_start)
         else:
-            values, pol, iters = const, np.zeros(0, np.int64), 0
+            values, iters = const, 0
         lower = upper = values
         bound = math.nan
     values = np.where(one, 1.0, np.where(zero, 0.0, values))
     sched = None
+    t_sched = 0.0
     if scheduler:
+        t0 = time.perf_counter()
         if method in SOUND_METHODS:
-            if maximize:
-                sched = _scheduler_max(S, tgt, one, maybe, lower, upper, one_choices)
-            else:
-                sched = _scheduler_min(S, tgt, zero, maybe, values, sty)
+            sched = reach_scheduler(S, tgt, zero, one, lower, upper, maximize, stay=sty)
         else:
-            if maximize:
-                sched = _first_choices(S)
-                oc = one_choices >= 0
-                sched[oc] = one_choices[oc]
-            else:
-                sched = _scheduler_min(S, tgt, zero, np.zeros(S.n, bool), values, sty)
-            sched[ms] = pol
+            sched = reach_scheduler(S, tgt, zero, one, values, values, maximize, stay=sty,
+                                    slack=EXACT_SLACK)
+        t_sched = time.perf_counter() - t0
     return ReachResult(values=values, lower=lower, upper=upper, bound=bound, iterations=iters,
-                       scheduler=sched, method=method, maximize=maximize)
+                       scheduler=sched, method=method, maximize=maximize,
+                       scheduler_seconds=t_sched)
 
 
 def pmax(model, target, stay=None, **kw) -> ReachResult:
@@ -533,7 +473,7 @@ def expected_reward(model, target, state_reward=None, choice_reward=None, *,
     values = np.where(finite, values, np.inf)
     sched = None
     if scheduler:
-        sched = _first_choices(S)
+        sched = S.rg[:-1].astype(np.int32)
         sched[ms] = pol
     return ReachResult(values=values, lower=values, upper=values, bound=math.nan,
                        iterations=iters, scheduler=sched, method="policy", maximize=maximize)
