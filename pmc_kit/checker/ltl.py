@@ -15,9 +15,14 @@ For a DTMC the accepting components are the bottom SCCs that avoid ``Fin_i`` and
 meet ``Inf_i`` for some ``i``, and the reachability is solved the same way.
 
 The optimal scheduler is memoryless on the product, i.e. a finite-memory scheduler
-of the model whose memory is the automaton state: outside the accepting components
-it follows the reachability scheduler, inside it moves towards ``Inf_i`` using only
-choices that stay in the component.
+of the model whose memory is the automaton state.  It makes progress (lexicographically:
+first the optimal probability, then the least expected time; :mod:`.schedulers`):
+outside the accepting components it follows the reachability scheduler, which among
+the optimal choices minimises the expected number of steps until an accepting
+component is entered or the formula has become impossible (where the components are
+reached almost surely: the expected number of steps to them); inside a component it
+minimises the expected number of steps to the next ``Inf_i`` state, using only choices
+that stay in the component.
 """
 
 from __future__ import annotations
@@ -67,7 +72,9 @@ class CheckResult:
         ``Pmax``, of ``!phi``'s for ``Pmin``).
     scheduler : int32[N] or None
         An optimal choice (index into the product's choices, which mirror the
-        model's) for every product state.
+        model's) for every product state; among the optimal schedulers one with the
+        least expected time to the accepting components and, inside them, to the next
+        ``Inf`` state (see the module docstring).  ``None`` with ``scheduler=False``.
     seconds : dict
         Time per phase: ``translate``, ``product``, ``mec``, ``solve`` (and ``scheduler``
         when one was computed).
@@ -236,6 +243,11 @@ def check(model: SparseMDP, formula, *, maximize: bool = True, method: Method = 
         rounding of its linear solves).
     labels : mapping, optional
         Extra propositions as state masks (name -> ``bool[n]``).
+    scheduler : bool
+        Also compute an optimal scheduler that makes progress (see the module
+        docstring; :attr:`CheckResult.scheduler`).  It costs stochastic shortest path
+        solves on top of the probability (``seconds["scheduler"]``); pass ``False`` when
+        only the value is needed (``pmckit check`` computes it only with ``--scheduler``).
     dra : DRA, optional
         Use this automaton instead of translating (it must recognise ``formula``,
         or ``!formula`` when minimising an MDP).

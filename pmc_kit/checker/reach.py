@@ -40,10 +40,14 @@ Methods
 ``"linear"``
     For DTMCs (one choice per state): one sparse linear solve.
 
-Every result carries an optimal memoryless scheduler (one choice index per
-state).  For ``Pmax`` the scheduler is chosen, among the choices that may be
-optimal, to decrease the distance to the target inside the sub-MDP of those
-choices, so it never idles in an end component.
+With ``scheduler=True`` (the default) the result carries an optimal memoryless
+scheduler (one choice index per state) that makes progress: among the choices that
+keep the optimal probability it minimises the expected number of steps until the
+outcome is decided, that is until a target state or a state of value 0 is entered
+(where the target is reached almost surely: the expected number of steps to the
+target), so it never idles in an end component (:mod:`.schedulers`).  This costs a
+stochastic shortest path solve on top of the probabilities; ``scheduler=False``
+skips it.
 """
 
 from __future__ import annotations
@@ -78,7 +82,7 @@ DEFAULT_PRECISION = 1e-10
 #: Methods returning sound bounds within ``precision``.
 SOUND_METHODS = ("interval", "optimistic", "topological")
 #: Error allowed for the values of the exact methods when extracting schedulers.
-EXACT_SLACK = 1e-11
+EXACT_SLACK = 1e-14
 
 
 @dataclass(frozen=True, eq=False)
@@ -321,7 +325,9 @@ def reach_prob(model, target, stay=None, *, maximize: bool = True, method: str =
     max_iterations : int
         Raise :class:`~pmc_kit.errors.LimitExceeded` instead of stalling.
     scheduler : bool
-        Compute an optimal memoryless scheduler.
+        Compute an optimal memoryless scheduler (lexicographically: the optimal
+        probability, then the least expected number of steps until the target or a
+        state of value 0 is entered; see :mod:`.schedulers`).
     collapse_mecs : bool
         Collapse MECs for ``Pmax`` (needed for the upper bound to converge when
         the model has end components; only switch off for testing).

@@ -2,38 +2,44 @@
 
 Among the optimal schedulers of ``Pmax`` or ``Pmin`` of ``stay U target``,
 :func:`reach_scheduler` picks one that minimises the expected number of steps until the
-outcome is *decided*: until the target is entered or a state of value 0 (from which the
-target is out of reach, or, for ``Pmin``, can be avoided forever) is entered.  Where the
-target is reached almost surely this is the expected number of steps to the target.  The
-order is lexicographic: first the optimal probability, then the least expected time
-among the choices that keep it (not a trade-off between the two).
+outcome is *decided*: until a target state or a state of value 0 is entered (from which
+the target is out of reach or, for ``Pmin``, can be avoided forever).  Where the target
+is reached almost surely this is the expected number of steps to the target.  The order
+is lexicographic (not a trade-off): first the optimal probability, then the least
+expected time among the schedulers that keep it.
 
-1. *Optimal choices.*  Where the value is 1 (``Pmax = 1``: the choices that stay among
-   such states; ``Pmin = 1``: every choice) they are known exactly.  Elsewhere a choice
-   is kept unless the sound bounds ``lower <= v* <= upper`` prove it suboptimal
-   (``Pmax``: ``P_a upper < lower(s)``; ``Pmin``: ``P_a lower > upper(s)``), with the
-   rounding of evaluating one row as slack.  So every optimal choice is kept; the
-   bounds being within the precision, so is every choice worse by much less than it.
-2. *Least expected time.*  The kept choices form a sub-MDP that contains every optimal
-   memoryless scheduler.  Its end components are where a scheduler could idle forever
-   (every choice of such a cycle keeps the value); an optimal scheduler never idles,
-   and a scheduler of the sub-MDP that never idles (is *proper*: decides the outcome
-   almost surely) has the optimal values (it solves the same equations, whose solution
-   is unique for proper schedulers).  The least expected time to a decision is a
-   stochastic shortest path problem on the sub-MDP (:func:`.ssp.min_expected_steps`:
-   policy iteration from a proper policy, exact sparse LU evaluations), whose optimal
-   policies are proper.
-3. *Verification.*  The chosen scheduler's probabilities are computed exactly (one more
-   solve with the same factorisation) and must lie within the bounds (``Pmax``: at
-   least ``lower``; ``Pmin``: at most ``upper``) up to the rounding of the solve.  A
-   choice kept in step 1 but worse than optimal by less than the precision loses a
-   little on every visit; if these losses add up to more than the bounds allow, the
-   scheduler is improved by policy iteration on the probability (exact evaluations,
-   switching only on strict improvement, which keeps it proper), the optimal choices are
-   taken again from its exact values with a tolerance at the rounding level, and step 2
-   is repeated from it.
+1. *Optimal choices.*  Where the value is 1 they are known exactly (``Pmax = 1``: the
+   choices that stay among such states; ``Pmin = 1``: every choice).  Elsewhere, with
+   sound bounds ``lower <= v* <= upper`` (``upper - lower`` within the precision), a
+   choice counts as optimal when it keeps the bound on the optimising side: for
+   ``Pmax`` when ``P_a lower >= lower(s)``, for ``Pmin`` when ``P_a upper <= upper(s)``
+   (up to the rounding of one row).  Every scheduler of such choices that decides the
+   outcome almost surely has a value at least ``lower`` (at most ``upper``): by
+   induction ``lower <= P_sigma^k lower``, whose limit is the scheduler's value.  So it
+   is optimal up to the precision of the bounds, however long it runs.  (A choice
+   merely not proved suboptimal, ``P_a upper >= lower(s)``, may be worse by up to the
+   gap of the bounds; such losses add up along a run, to far more than the precision.)
+   With exact values (``method="policy"`` or ``"linear"``) both bounds are the values.
+2. *Least expected time.*  The sub-MDP of those choices has end components where a
+   scheduler could idle forever (every choice of such a cycle keeps the bound) and would
+   then never decide the outcome: an optimal scheduler must not idle.  The least
+   expected number of steps to a decision is a stochastic shortest path problem on the
+   sub-MDP (:func:`.ssp.min_expected_steps`: policy iteration from a proper policy,
+   sparse LU evaluations, level by level), and its optimal policies decide the outcome
+   almost surely.  In exact arithmetic a proper scheduler of the sub-MDP exists (the
+   bounds of value iteration and of the verified topological solves satisfy
+   ``lower <= B(lower)``); if rounding leaves some state without one, the choices not
+   proved suboptimal are added there.
+3. *Verification.*  The scheduler's probabilities are computed (one more solve with the
+   factorisations of step 2) and must lie within the bounds up to rounding.  Should they
+   not (numerically unexpected), the scheduler is improved by policy iteration on the
+   probability (exact evaluations, switching only on strict improvement, which keeps it
+   proper), the optimal choices are taken again from its exact values with a tolerance
+   at the rounding level, and step 2 is repeated from it.
 
-DTMCs have a single scheduler.
+:func:`component_stay_choices` does the same for the end components of an LTL
+product's acceptance: inside a component, the least expected time to the next ``Inf``
+state using only choices that stay in the component.  DTMCs have a single scheduler.
 """
 
 from __future__ import annotations
@@ -123,11 +129,12 @@ def reach_scheduler(S, target, zero, one, lower, upper, maximize: bool, *, stay=
     and :func:`~.graph.prob1e`; ``Pmin``: :func:`~.graph.prob0e` and
     :func:`~.graph.prob1a`), ``lower <= v* <= upper`` sound bounds on the values (equal
     for exact values, with ``slack`` their error).  Returns ``int32[n]`` (a choice per
-    state): optimal for the probability, and among the optimal schedulers one with the
-    least expected number of steps until a target state or a state of value 0 is
-    entered (the module docstring explains how).  On ``Pmin``'s value-0 states it takes
-    a choice that keeps the value 0; elsewhere (target, ``Pmax``'s value-0 states) the
-    first choice.
+    state): its probabilities lie within the bounds (for ``Pmax`` at least ``lower``,
+    for ``Pmin`` at most ``upper``), and among such schedulers built from choices that
+    keep the bounds it has the least expected number of steps until a target state or a
+    state of value 0 is entered (the module docstring explains how).  On ``Pmin``'s
+    value-0 states it takes a choice that keeps the value 0; elsewhere (target,
+    ``Pmax``'s value-0 states) the first choice.
     """
     S = structure(S)
     target = np.asarray(target, bool)
@@ -172,7 +179,7 @@ def reach_scheduler(S, target, zero, one, lower, upper, maximize: bool, *, stay=
     tf = target.astype(np.float64)
     v = res.solve(S.matrix[res.policy] @ tf)
     policy = res.policy
-    # a kept choice may lose up to its slack on every step: at most slack * steps
+    # a kept choice may lose up to its rounding (and slack) on every step
     tol = 1e-12 + (64 * _EPS + slack) * (1.0 + float(res.steps.max()))
     inm = maybe[X]
     if maximize:
@@ -183,7 +190,12 @@ def reach_scheduler(S, target, zero, one, lower, upper, maximize: bool, *, stay=
         # numerically unexpected: improve the probability exactly among the choices not
         # provably suboptimal, then take the least time among its optimal choices
         cand = allowed | _kept_choices(S, ms, lower, upper, maximize, slack, safe=False)
-        policy, v, tight = _repair(S, X, cand, target, policy, maximize, 1e-13)
+        policy, v, tight = _repair(S, X, cand, target, policy, maximize,
+                                   1e-13 + 16 * _EPS * (1.0 + float(res.steps.max())))
+        far = v[inm] < lower[X[inm]] - tol if maximize else v[inm] > upper[X[inm]] + tol
+        if np.any(far):
+            raise RuntimeError("internal error: the optimal scheduler's probabilities lie "
+                               "outside the sound bounds")
         res2 = min_expected_steps(S, X, tight, goal, init=policy)
         v2 = res2.solve(S.matrix[res2.policy] @ tf)
         ok = v2 >= v - tol if maximize else v2 <= v + tol

@@ -10,7 +10,7 @@ problem with unit costs).
   breadth-first distance over the allowed choices.  Every state may then reach the
   goal along strictly decreasing distances, so the goal is reached almost surely.
 * A policy is switched only where another choice is strictly better (by more than a
-  relative ``1e-10``).  With positive step costs this keeps every policy proper
+  relative ``1e-6`` of the expected time: smaller gains are left, they cost many rounds).  With positive step costs this keeps every policy proper
   (``1 + P' T <= T`` bounds the expected time of the new policy by ``T``), so every
   evaluation is a nonsingular M-matrix system, and policy iteration ends at an
   optimal policy (up to the rounding of the solves).
@@ -40,7 +40,7 @@ from .topo import quotient_levels
 __all__ = ["StepsResult", "min_expected_steps"]
 
 #: Relative improvement below which policy iteration does not switch (solver noise).
-IMPROVE_TOL = 1e-9
+IMPROVE_TOL = 1e-6
 #: A policy differing from the factorised one in at most this many rows is evaluated
 #: by GMRES preconditioned with that factorisation (at most ``rows + 8`` solves).
 KRYLOV_MAX_CHANGED = 32
@@ -172,11 +172,11 @@ def _solve_block(A, c, offs, rows, sweeps: int, max_rounds: int):
             break
         # modified policy iteration: a few value-iteration sweeps from the policy's values
         # (an upper bound, decreasing towards the optimum) carry the improvement further
-        # than one greedy step; the greedy policy of the result is proper, since its
-        # values satisfy c + P U <= U
-        # (only while many states improve: near the end, few changed rows keep the next
-        # evaluation a cheap Krylov solve)
-        if np.count_nonzero(improve) > KRYLOV_MAX_CHANGED:
+        # than one greedy step; the greedy policy of the result U is proper, since
+        # c + P U <= U.  Only while many states improve, or policy iteration is slow (as
+        # on long chains): near the end few rows change and the next evaluation is a
+        # cheap Krylov solve.
+        if sweeps and (np.count_nonzero(improve) > KRYLOV_MAX_CHANGED or rounds >= 4):
             U = T
             for _ in range(sweeps):
                 U = np.minimum(np.minimum.reduceat(A @ U + c, offs), U)

@@ -222,3 +222,76 @@ def num_schedulers(trans: dict) -> int:
     for s in trans:
         out *= len(trans[s])
     return out
+
+
+def exact_dtmc_steps(P: list[dict[int, Fraction]], done: set[int]) -> list[Fraction | None]:
+    """Exact expected number of steps of a DTMC until it enters ``done`` (0 on ``done``;
+    ``None`` where ``done`` is not reached almost surely)."""
+    n = len(P)
+    # states that can reach done; the others, and those that can reach them, never finish a.s.
+    can = set(done)
+    changed = True
+    while changed:
+        changed = False
+        for s in range(n):
+            if s not in can and any(t in can and p > 0 for t, p in P[s].items()):
+                can.add(s)
+                changed = True
+    bad = set(range(n)) - can
+    changed = True
+    while changed:
+        changed = False
+        for s in range(n):
+            if s not in bad and s not in done and any(t in bad and p > 0 for t, p in P[s].items()):
+                bad.add(s)
+                changed = True
+    unk = [s for s in range(n) if s not in done and s not in bad]
+    idx = {s: i for i, s in enumerate(unk)}
+    A = [[Fraction(0)] * len(unk) for _ in unk]
+    b = [Fraction(1)] * len(unk)
+    for s in unk:
+        i = idx[s]
+        A[i][i] += 1
+        for t, p in P[s].items():
+            if t in idx:
+                A[i][idx[t]] -= p
+    x = _solve_exact(A, b) if unk else []
+    out: list[Fraction | None] = [None] * n
+    for s in done:
+        out[s] = Fraction(0)
+    for s in unk:
+        out[s] = x[idx[s]]
+    return out
+
+
+def _exact_rows(trans: dict, pick) -> list[dict[int, Fraction]]:
+    acts = [list(trans[s].values()) for s in range(len(trans))]
+    return [{t: Fraction(p).limit_denominator(1 << 20) for t, p in acts[s][pick[s]].items()}
+            for s in range(len(trans))]
+
+
+def exact_lex_opt(trans: dict, target, stay, maximize: bool):
+    """The lexicographic optimum over memoryless deterministic schedulers, exactly: the
+    optimal values ``v`` of ``P(stay U target)`` (max or min), and among the schedulers
+    optimal in every state the least expected number of steps ``t`` until a target state
+    or a state of value 0 is entered (pointwise minimum; ``None`` where infinite)."""
+    n = len(trans)
+    target, stay = set(target), set(stay)
+    picks = list(itertools.product(*[range(len(trans[s])) for s in range(n)]))
+    vals = [exact_dtmc_reach(_exact_rows(trans, p), target, stay) for p in picks]
+    opt = [max(v[s] for v in vals) if maximize else min(v[s] for v in vals) for s in range(n)]
+    done = target | {s for s in range(n) if opt[s] == 0}
+    best: list[Fraction | None] = [None] * n
+    for p, v in zip(picks, vals):
+        if v != opt:
+            continue
+        t = exact_dtmc_steps(_exact_rows(trans, p), done)
+        best = [b if x is None else (x if b is None else min(b, x)) for b, x in zip(best, t)]
+    return opt, best
+
+
+def exact_scheduler_value_steps(trans: dict, pick, target, stay, done):
+    """Exact values and expected steps to ``done`` of the memoryless scheduler ``pick``
+    (one action index per state, in the order of ``trans[s]``)."""
+    P = _exact_rows(trans, pick)
+    return exact_dtmc_reach(P, set(target), set(stay)), exact_dtmc_steps(P, set(done))
