@@ -8,7 +8,7 @@ import pytest
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
-from pmc_kit.checker import topo
+from pmc_kit.checker import topo, topo_start
 from pmc_kit.checker.dtmc import scheduler_reach
 from pmc_kit.checker.reach import pmax, pmin
 from pmc_kit.explicit import SparseMDP
@@ -97,7 +97,7 @@ def test_krylov_rounds_from_a_poor_policy(solve_all, monkeypatch, f, seed):
     """From the attractor policy policy iteration needs several rounds; the later ones are
     solved by GMRES preconditioned with the LU of an earlier policy."""
     monkeypatch.setattr(topo, "_risk_policy",
-                        lambda blk, good, bad: topo._attractor_policy(blk, good > 1e-15, good))
+                        lambda blk, good, bad: topo_start.attractor_policy(blk, good > 1e-15, good))
     monkeypatch.setattr(topo, "KRYLOV_MAX_CHANGED", 10**9)
     spy = _Spy(monkeypatch)
     m = _grid(16, p_move=0.6, seed=seed)
@@ -109,7 +109,7 @@ def test_krylov_rounds_from_a_poor_policy(solve_all, monkeypatch, f, seed):
 @pytest.mark.parametrize("f", [pmax, pmin])
 def test_krylov_failure_falls_back_to_lu(solve_all, monkeypatch, f):
     monkeypatch.setattr(topo, "_risk_policy",
-                        lambda blk, good, bad: topo._attractor_policy(blk, good > 1e-15, good))
+                        lambda blk, good, bad: topo_start.attractor_policy(blk, good > 1e-15, good))
     monkeypatch.setattr(topo, "KRYLOV_MAX_CHANGED", 10**9)
     monkeypatch.setattr(topo, "KRYLOV_MAX_ITER", 1)  # GMRES never gets far
     spy = _Spy(monkeypatch)

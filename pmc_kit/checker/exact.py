@@ -1,0 +1,132 @@
+"""Exact solves for when sound value iteration stalls or converges too slowly.
+
+Value iteration converges geometrically, at a rate that can be arbitrarily close to 1:
+a long chain that leaks slowly towards two absorbing ends (the classic counterexample
+to value-iteration stopping rules, Haddad & Monmege) needs millions of sweeps for a
+gap of ``1e-10``, and a gap below the floating-point resolution is never reached.
+Rather than giving up, the sound solvers then answer by an exact solve of the same
+system (the MEC quotient of the undecided states, which has no end component, so its
+fixpoint is unique and every policy of it is proper):
+
+* :class:`ConvergenceWatch` predicts early, from the rate at which the gap shrank
+  between two checkpoints (iterations ``500, 1000, 2000, ...``), whether the target
+  gap will be reached within a few times the iterations done so far;
+* :func:`solve_quotient` solves it: one sparse LU for a DTMC (one row per state),
+  policy iteration with exact sparse LU evaluations for an MDP (started from the
+  greedy policy of the bounds reached so far, switching only on strict improvement).
+  The solution must lie within the sound bounds obtained so far, up to its rounding
+  error (the residual times the largest expected number of steps of the final policy,
+  which bounds the norm of the inverse); otherwise that is an internal error.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+
+from .policyiter import first_per_group
+
+__all__ = ["ConvergenceWatch", "solve_quotient", "EXACT_ROUNDS"]
+
+_EPS = np.finfo(float).eps
+#: Policy-iteration rounds of the exact solve of an MDP quotient.
+EXACT_ROUNDS = 1000
+
+
+class ConvergenceWatch:
+    """Whether an iteration shrinking a gap towards ``target`` is too slow to go on.
+
+    Checkpoints at iterations ``first / 2, first, 2 first, 4 first, ...``: from the
+    second one on, the geometric rate between the last two checkpoints predicts the
+    iterations still needed; more than ``factor`` times the iterations done so far (or
+    no progress at all) is too slow.
+    """
+
+    def __init__(self, target: float, first: int = 1000, factor: float = 4.0):
+        self.target = target
+        self.next = max(first // 2, 1)
+        self.factor = factor
+        self.prev: tuple[int, float] | None = None
+
+    def too_slow(self, it: int, gap: float) -> bool:
+        if it < self.next:
+            return False
+        prev, self.prev = self.prev, (it, gap)
+        self.next = 2 * it
+        if prev is None or gap <= self.target:
+            return False
+        it0, gap0 = prev
+        if not gap < gap0:
+            return True
+        rate = math.log(gap / gap0) / (it - it0)
+        return math.log(self.target / gap) / rate > self.factor * it
+
+
+def _evaluate(B, b, rows, k):
+    """Values and expected steps of the policy ``rows``: ``(x, w, residual)``."""
+    M = (sp.identity(k, format="csr") - B[rows]).tocsc()
+    lu = spla.splu(M)
+    rhs = np.column_stack([b[rows], np.ones(k)])
+    X = lu.solve(rhs)
+    X = X + lu.solve(rhs - M @ X)  # one step of iterative refinement
+    x, w = X[:, 0].copy(), X[:, 1].copy()
+    res = float(np.max(np.abs(b[rows] - M @ x), initial=0.0))
+    return x, w, res
+
+
+def solve_quotient(B: sp.csr_matrix, b: np.ndarray, offs: np.ndarray, maximize: bool,
+                   lower: np.ndarray, upper: np.ndarray) -> tuple[np.ndarray, str, float]:
+    """The unique fixpoint of ``x = opt_rows (B x + b)``, exactly up to rounding.
+
+    ``(B, b, offs)`` is a quotient without end components (rows sorted by group, group
+    ``g`` owning rows ``offs[g]:``), ``lower <= x* <= upper`` the sound bounds reached
+    so far.  Returns ``(x, solver, error)``: the solution, ``"sparse LU"`` (one row per
+    group) or ``"policy iteration"``, and its error bound.  Raises ``RuntimeError`` (an
+    internal error) if the solution leaves the bounds by more than that.
+    """
+    k = B.shape[1]
+    nrows = B.shape[0]
+    if k == 0:
+        return np.zeros(0), "sparse LU", 0.0
+    grp = np.repeat(np.arange(k), np.diff(np.r_[offs, nrows]))
+    single = nrows == k
+    red = np.maximum.reduceat if maximize else np.minimum.reduceat
+    if single:
+        rows = np.arange(k)
+    else:
+        q = B @ (0.5 * (lower + upper)) + b
+        best = red(q, offs)
+        rows = first_per_group(q == best[grp], grp, k)
+    tol = 0.0
+    for _ in range(EXACT_ROUNDS):
+        x, w, res = _evaluate(B, b, rows, k)
+        wmax = float(np.max(w))
+        if not (np.all(np.isfinite(x)) and np.isfinite(wmax) and wmax >= 1.0 - 1e-9):
+            raise RuntimeError("internal error: singular system in the exact solve of the "
+                               "quotient (it has an end component)")
+        if single:
+            break
+        # switch only on improvements above the rounding of the evaluation
+        tol = 1e-15 + 8 * _EPS * wmax
+        q = B @ x + b
+        best = red(q, offs)
+        improve = best > x + tol if maximize else best < x - tol
+        if not improve.any():
+            break
+        new = first_per_group(q == best[grp], grp, k)
+        rows = np.where(improve, new, rows)
+    else:
+        raise RuntimeError(f"internal error: policy iteration did not converge within "
+                           f"{EXACT_ROUNDS} rounds in the exact solve of the quotient")
+    # |x - x*| <= ||(I - P)^-1|| (residual + the improvements left), ||(I - P)^-1|| = max w
+    err = 1e-15 + wmax * (2.0 * res + tol + 16 * _EPS)
+    bad = (x < lower - err) | (x > upper + err)
+    if bad.any():
+        i = int(np.argmax(bad))
+        raise RuntimeError(f"internal error: the exact solution {x[i]!r} lies outside the "
+                           f"sound bounds [{lower[i]!r}, {upper[i]!r}] (error bound "
+                           f"{err:.2g})")
+    return np.clip(x, 0.0, 1.0), "sparse LU" if single else "policy iteration", err
