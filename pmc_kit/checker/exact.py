@@ -66,15 +66,19 @@ class ConvergenceWatch:
 
 
 def _evaluate(B, b, rows, k):
-    """Values and expected steps of the policy ``rows``: ``(x, w, residual)``."""
-    M = (sp.identity(k, format="csr") - B[rows]).tocsc()
-    lu = spla.splu(M)
+    """Values and expected steps of the policy ``rows``: ``(x, w, residual)``, where
+    ``residual`` bounds ``|b - (I - P) x|`` including the rounding of computing it."""
+    M = (sp.identity(k, format="csr") - B[rows]).tocsr()
+    lu = spla.splu(M.tocsc())
     rhs = np.column_stack([b[rows], np.ones(k)])
     X = lu.solve(rhs)
     X = X + lu.solve(rhs - M @ X)  # one step of iterative refinement
     x, w = X[:, 0].copy(), X[:, 1].copy()
-    res = float(np.max(np.abs(b[rows] - M @ x), initial=0.0))
-    return x, w, res
+    r = np.abs(b[rows] - M @ x)
+    # rounding of the residual itself: (entries + 2) ulps of |b| + |M| |x| per row
+    absM = sp.csr_matrix((np.abs(M.data), M.indices, M.indptr), shape=M.shape)
+    rnd = (np.diff(M.indptr) + 2.0) * _EPS * (np.abs(b[rows]) + absM @ np.abs(x))
+    return x, w, float(np.max(r + rnd, initial=0.0))
 
 
 def solve_quotient(B: sp.csr_matrix, b: np.ndarray, offs: np.ndarray, maximize: bool,
@@ -110,7 +114,7 @@ def solve_quotient(B: sp.csr_matrix, b: np.ndarray, offs: np.ndarray, maximize: 
         if single:
             break
         # switch only on improvements above the rounding of the evaluation
-        tol = 1e-15 + 8 * _EPS * wmax
+        tol = 2 * res + 4 * _EPS
         q = B @ x + b
         best = red(q, offs)
         improve = best > x + tol if maximize else best < x - tol
@@ -122,7 +126,8 @@ def solve_quotient(B: sp.csr_matrix, b: np.ndarray, offs: np.ndarray, maximize: 
         raise RuntimeError(f"internal error: policy iteration did not converge within "
                            f"{EXACT_ROUNDS} rounds in the exact solve of the quotient")
     # |x - x*| <= ||(I - P)^-1|| (residual + the improvements left), ||(I - P)^-1|| = max w
-    err = 1e-15 + wmax * (2.0 * res + tol + 16 * _EPS)
+    # (with a margin for the rounding of w itself)
+    err = 4 * _EPS + 1.01 * wmax * (res + tol)
     bad = (x < lower - err) | (x > upper + err)
     if bad.any():
         i = int(np.argmax(bad))

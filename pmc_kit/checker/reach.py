@@ -106,9 +106,16 @@ class ReachResult:
         choices, ``row_group_start[s] <= scheduler[s] < row_group_start[s+1]``)
         for every state.
     method : str
+        The method that answered: the one asked for, or after a fallback the exact
+        solver and why, e.g. ``"sparse LU (interval iteration stalled)"`` or
+        ``"topological, policy iteration on 1 of 3 levels (interval iteration converged
+        too slowly)"``.
     maximize : bool
     scheduler_seconds : float
         Time spent computing ``scheduler`` (included in the caller's total).
+    fallback : str or None
+        After a fallback, what answered and why, as a phrase (``"sparse LU after
+        interval iteration stalled"``); ``None`` otherwise.
     """
 
     values: np.ndarray
@@ -120,6 +127,7 @@ class ReachResult:
     method: str
     maximize: bool = True
     scheduler_seconds: float = 0.0
+    fallback: str | None = None
 
     def at(self, state: int) -> float:
         return float(self.values[state])
@@ -154,7 +162,7 @@ def _check_method(S, method: str) -> None:
 def reach_prob(model, target, stay=None, *, maximize: bool = True, method: str = "interval",
                precision: float = DEFAULT_PRECISION, max_iterations: int = 1_000_000,
                scheduler: bool = True, collapse_mecs: bool = True,
-               warm_start: int = 1000) -> ReachResult:
+               warm_start: int = 1000, fallback: bool = True) -> ReachResult:
     """``Pmax`` (``maximize=True``) or ``Pmin`` of ``stay U target`` for every state.
 
     Parameters
@@ -169,7 +177,17 @@ def reach_prob(model, target, stay=None, *, maximize: bool = True, method: str =
     precision : float
         Absolute error bound guaranteed by the sound methods.
     max_iterations : int
-        Raise :class:`~pmc_kit.errors.LimitExceeded` instead of stalling.
+        Iteration budget of the sound methods (and of policy iteration).
+    fallback : bool
+        When a sound method stalls in floating point, exhausts ``max_iterations`` or
+        converges so slowly that it would need many times the iterations done so far
+        (:class:`~pmc_kit.checker.exact.ConvergenceWatch`), answer by an exact solve
+        instead (:func:`~pmc_kit.checker.exact.solve_quotient`: sparse LU for a DTMC,
+        policy iteration with exact evaluations for an MDP), checked against the sound
+        bounds reached so far.  ``"interval"`` and ``"optimistic"`` then return the exact
+        values (``bound`` is ``nan``); ``"topological"`` solves only the levels concerned
+        and keeps sound bounds.  :attr:`ReachResult.method` names the solver that
+        answered.  ``False``: raise :class:`~pmc_kit.errors.LimitExceeded` instead.
     scheduler : bool
         Compute an optimal memoryless scheduler (lexicographically: the optimal
         probability, then the least expected number of steps until the target or a
@@ -195,14 +213,17 @@ def reach_prob(model, target, stay=None, *, maximize: bool = True, method: str =
         one = prob1a(S, tgt, sty, pmin_zero=zero)
     maybe = ~zero & ~one
     ms = np.flatnonzero(maybe)
+    note = None
+    # the exact fallback needs the quotient without end components
+    fallback = fallback and (collapse_mecs or not maximize)
     if method == "topological" and (collapse_mecs or not maximize):
-        lower, upper, iters, bound = topological_iteration(S, ms, one, maximize, precision,
-                                                            max_iterations)
+        lower, upper, iters, bound, note = topological_iteration(
+            S, ms, one, maximize, precision, max_iterations, fallback)
         values = 0.5 * (lower + upper)
     elif method in SOUND_METHODS:
-        lower, upper, iters, bound = interval_iteration(S, ms, one, maximize, collapse_mecs,
-                                                         precision, max_iterations,
-                                                         optimistic=method == "optimistic")
+        lower, upper, iters, bound, note = interval_iteration(
+            S, ms, one, maximize, collapse_mecs, precision, max_iterations,
+            optimistic=method == "optimistic", fallback=fallback)
         values = 0.5 * (lower + upper)
     else:
         const = one.astype(np.float64)
@@ -227,15 +248,21 @@ def reach_prob(model, target, stay=None, *, maximize: bool = True, method: str =
     t_sched = 0.0
     if scheduler:
         t0 = time.perf_counter()
-        if method in SOUND_METHODS:
+        if method in SOUND_METHODS and bound == bound:  # sound bounds (not an exact solve)
             sched = reach_scheduler(S, tgt, zero, one, lower, upper, maximize, stay=sty)
         else:
             sched = reach_scheduler(S, tgt, zero, one, values, values, maximize, stay=sty,
                                     slack=EXACT_SLACK)
         t_sched = time.perf_counter() - t0
+    answered = method
+    if note is not None:
+        solver, cause = note
+        answered = (f"{solver} ({cause})" if method != "topological" else
+                    f"topological, {solver} ({cause})")
     return ReachResult(values=values, lower=lower, upper=upper, bound=bound, iterations=iters,
-                       scheduler=sched, method=method, maximize=maximize,
-                       scheduler_seconds=t_sched)
+                       scheduler=sched, method=answered, maximize=maximize,
+                       scheduler_seconds=t_sched,
+                       fallback=None if note is None else f"{note[0]} after {note[1]}")
 
 
 def pmax(model, target, stay=None, **kw) -> ReachResult:

@@ -56,6 +56,7 @@ from scipy.sparse.csgraph import connected_components
 from .._arrays import unique
 from ..errors import LimitExceeded
 from .graph import concat_ranges
+from .exact import ConvergenceWatch, solve_quotient
 from .linalg import PermutedLU as _PermutedLU
 from .linalg import gmres as _gmres
 from .linalg import refined as _refined
@@ -199,31 +200,57 @@ def _reduce(q, offs, single, maximize):
     return (np.maximum if maximize else np.minimum).reduceat(q, offs, axis=0)
 
 
-def _interval_block(blk, bl, bu, lo, up, maximize, thresh, max_iterations, it0):
-    """Interval iteration on one block from sound bounds ``lo <= x* <= up``."""
+def _interval_block(blk, bl, bu, lo, up, maximize, thresh, max_iterations, it0, watch=False):
+    """Interval iteration on one block from sound bounds ``lo <= x* <= up``.
+
+    Raises :class:`LimitExceeded` when it stalls, runs out of iterations or (``watch``)
+    converges too slowly (:class:`.exact.ConvergenceWatch`); the exception carries the
+    bounds reached (``bounds``) and the reason (``cause``)."""
     A = blk.inner
     X = np.column_stack([lo, up])
     C = np.column_stack([bl, bu])
     it = it0
+    rate = ConvergenceWatch(thresh) if watch else None
+
+    def stop(cause, msg):
+        e = LimitExceeded(msg)
+        e.bounds, e.cause = (X[:, 0].copy(), X[:, 1].copy()), cause
+        return e
+
     while True:
         gap = float(np.max(X[:, 1] - X[:, 0])) if blk.k else 0.0
         if gap <= thresh:
             return X[:, 0].copy(), X[:, 1].copy(), it, gap
         if it >= max_iterations:
-            raise LimitExceeded(
-                f"interval iteration did not reach precision {thresh / 2:g} within "
-                f"{max_iterations} iterations (achieved bound {gap / 2:.3g}); raise "
-                f"max_iterations or precision")
+            raise stop("reached max_iterations",
+                       f"interval iteration did not reach precision {thresh / 2:g} within "
+                       f"{max_iterations} iterations (achieved bound {gap / 2:.3g}); raise "
+                       f"max_iterations or precision")
+        if rate is not None and rate.too_slow(it - it0, gap):
+            raise stop("converged too slowly",
+                       f"interval iteration converges too slowly (bound {gap / 2:.3g} after "
+                       f"{it - it0} iterations)")
         it += 1
         Q = A @ X
         Q += C
         Q = _reduce(Q, blk.offs, blk.single, maximize)
         if not (np.any(Q[:, 0] > X[:, 0]) or np.any(Q[:, 1] < X[:, 1])):
-            raise LimitExceeded(f"interval iteration stalled after {it} iterations at bound "
-                                f"{gap / 2:.3g}: precision {thresh / 2:g} is below the "
-                                f"floating-point resolution")
+            raise stop("stalled", f"interval iteration stalled after {it} iterations at bound "
+                                  f"{gap / 2:.3g}: precision {thresh / 2:g} is below the "
+                                  f"floating-point resolution")
         np.maximum(Q[:, 0], X[:, 0], out=X[:, 0])
         np.minimum(Q[:, 1], X[:, 1], out=X[:, 1])
+
+
+def _exact_block(blk, bl, bu, maximize, bounds, st):
+    """The block solved exactly for both constants (:func:`.exact.solve_quotient`), each
+    solution checked against the interval iteration's ``bounds``, widened by its error."""
+    lo_it, up_it = bounds
+    xl, solver, el = solve_quotient(blk.inner, bl, blk.offs, maximize, lo_it, up_it)
+    xu, _, eu = solve_quotient(blk.inner, bu, blk.offs, maximize, lo_it, up_it)
+    st["exact"] = st.get("exact", 0) + 1
+    st["exact_solver"] = solver
+    return np.maximum(np.maximum(xl - el, 0.0), lo_it), np.minimum(np.minimum(xu + eu, 1.0), up_it)
 
 
 def _greedy(q, offs, k, maximize):
@@ -432,13 +459,19 @@ def _solve_verify(blk, bl, bu, maximize, thresh):
 
 def topological_bounds(B: sp.csr_matrix, b: np.ndarray, offs: np.ndarray, maximize: bool,
                        precision: float, max_iterations: int, *, solve: bool = True,
-                       stats: dict | None = None) -> tuple[np.ndarray, np.ndarray, int, float]:
+                       stats: dict | None = None,
+                       exact: bool = False) -> tuple[np.ndarray, np.ndarray, int, float]:
     """Sound bounds on the unique fixpoint of the quotient ``(B, b, offs)``.
 
     Returns ``(lo, up, iterations, bound)`` with ``bound = max(up - lo) / 2 <= precision``;
     ``iterations`` counts interval-iteration sweeps (each over one level) plus
     policy-iteration rounds.  ``solve=False`` disables solve-and-verify (pure
-    topological interval iteration).  Raises :class:`LimitExceeded` like interval iteration.
+    topological interval iteration).  Raises :class:`LimitExceeded` like interval iteration,
+    unless ``exact``: then a level whose interval iteration stalls, runs out of
+    iterations or converges too slowly (:class:`.exact.ConvergenceWatch`) is solved
+    exactly instead (:func:`.exact.solve_quotient`, for its lower and its upper
+    constants), and its bounds are the solutions widened by their rounding error bound;
+    ``stats`` then counts such levels (``exact``) with the solver and the reason.
     """
     k = B.shape[1]
     LO = np.zeros(k)
@@ -493,8 +526,14 @@ def topological_bounds(B: sp.csr_matrix, b: np.ndarray, offs: np.ndarray, maximi
                 lo, up = lo0, up0
             else:
                 st["interval"] += 1
-                lo, up, it, _ = _interval_block(blk, bl, bu, lo0, up0, maximize, thresh,
-                                                max_iterations, it)
+                try:
+                    lo, up, it, _ = _interval_block(blk, bl, bu, lo0, up0, maximize, thresh,
+                                                    max_iterations, it, watch=exact)
+                except LimitExceeded as e:
+                    if not exact:
+                        raise
+                    st["exact_cause"] = f"interval iteration {e.cause}"
+                    lo, up = _exact_block(blk, bl, bu, maximize, e.bounds, st)
         LO[groups] = lo
         UP[groups] = up
     if stats is not None:

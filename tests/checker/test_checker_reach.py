@@ -111,13 +111,23 @@ def test_slow_convergence_raises_clear_error():
         2: {"a": {2: 1.0}},
     }, labels={"goal": [1]})
     with pytest.raises(LimitExceeded, match="interval iteration did not reach precision"):
-        pmax(m, "goal", max_iterations=100)
-    r = pmax(m, "goal", precision=1e-6)
-    assert abs(r.values[0] - 0.5) <= 1e-6 and r.bound <= 1e-6
-    o = pmax(m, "goal", precision=1e-6, method="optimistic")
+        pmax(m, "goal", max_iterations=100, fallback=False)
+    r = pmax(m, "goal", precision=1e-6, fallback=False)
+    assert abs(r.values[0] - 0.5) <= 1e-6 and r.bound <= 1e-6 and r.method == "interval"
+    o = pmax(m, "goal", precision=1e-6, method="optimistic", fallback=False)
     assert o.lower[0] <= 0.5 <= o.upper[0] and o.bound <= 1e-6
+    # (65,000 sweeps: by default the slow convergence is noticed after 1,000 of them and an
+    # exact solve answers; the model's floating-point probabilities give 0.5 + 5.5e-14)
+    e6 = pmax(m, "goal", precision=1e-6)
+    assert abs(e6.values[0] - 0.5) <= 1e-13 and e6.iterations <= 1000
+    assert e6.method == "sparse LU (interval iteration converged too slowly)"
     with pytest.raises(LimitExceeded):
-        pmax(m, "goal", method="optimistic", max_iterations=100)
+        pmax(m, "goal", method="optimistic", max_iterations=100, fallback=False)
+    # by default the exhausted budget falls back to an exact solve
+    for method in ("interval", "optimistic"):
+        e = pmax(m, "goal", max_iterations=100, method=method)
+        assert abs(e.values[0] - 0.5) <= 1e-13 and e.method.startswith("sparse LU (")
+        assert "max_iterations" in e.method or "too slowly" in e.method
     assert r.lower[0] <= 0.5 <= r.upper[0]
     assert abs(dtmc_reach(m, "goal").values[0] - 0.5) < 1e-12
 
@@ -130,8 +140,13 @@ def test_precision_below_float_resolution_stalls_with_clear_error():
         3: {"a": {3: 1.0}},
     }, labels={"goal": [3]})
     with pytest.raises(LimitExceeded, match="stalled"):
-        pmax(m, "goal", precision=1e-30)
+        pmax(m, "goal", precision=1e-30, fallback=False)
     assert pmax(m, "goal", precision=1e-13).bound <= 1e-13
+    # by default the stalled iteration falls back to policy iteration with exact solves
+    r = pmax(m, "goal", precision=1e-30)
+    assert r.method == "policy iteration (interval iteration stalled)"
+    exact = pmax(m, "goal", method="policy").values
+    assert np.allclose(r.values, exact, atol=1e-15, rtol=0)
 
 
 def test_errors():

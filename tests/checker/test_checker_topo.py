@@ -203,9 +203,15 @@ def test_limits_and_errors(monkeypatch):
     # ... interval iteration (solve-and-verify off) hits the iteration limit
     monkeypatch.setattr(TP, "PI_MIN_GROUPS", 10**9)
     with pytest.raises(LimitExceeded):
-        pmax(m, "goal", method="topological", max_iterations=100)
+        pmax(m, "goal", method="topological", max_iterations=100, fallback=False)
+    # (the exact value of the model's floating-point probabilities is 0.5 + 5.4e-14)
     r = pmax(m, "goal", method="topological", precision=1e-6)
-    assert r.lower[0] <= 0.5 <= r.upper[0] and r.bound <= 1e-6
+    assert r.lower[0] <= 0.5 + 1e-13 and 0.5 <= r.upper[0] and r.bound <= 1e-6
+    # ... unless the level falls back to an exact solve (the default)
+    r = pmax(m, "goal", method="topological", max_iterations=100)
+    assert r.lower[0] <= 0.5 + 1e-13 and 0.5 <= r.upper[0] and r.bound <= 1e-14
+    assert r.method == "topological, sparse LU on the quotient (interval iteration reached " \
+                       "max_iterations)"
     # collapse_mecs=False keeps the old diagnostic
     m2 = SparseMDP.from_dict({
         0: {"stay": {1: 1.0}, "go": {2: 0.25, 3: 0.75}},
