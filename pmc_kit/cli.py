@@ -349,7 +349,8 @@ def check_cmd(model, formula, const, props_file, direction, aps, precision, meth
         d = {"value": res.value, "bound": res.bound, "model": sizes["model"],
              "automaton": sizes["automaton"], "product": sizes["product"],
              "accepting_components": sizes["accepting_components"],
-             "seconds": {k: round(v, 6) for k, v in secs.items()}, "query": what}
+             "seconds": {k: round(v, 6) for k, v in secs.items()}, "query": what,
+             "method": res.method}
         if len(res.initial_values) > 1:
             d["value_max"] = res.value_max
         if st is not None:
@@ -368,12 +369,7 @@ def check_cmd(model, formula, const, props_file, direction, aps, precision, meth
     k = sizes["accepting_components"]
     kind = ("bottom SCC" if m.kind == "dtmc" else "end component") + ("s" if k != 1 else "")
     click.echo(f"accepting:   {k} {kind}   [{secs['mec']:.3f} s]")
-    if res.bound:
-        bound = f" (± {res.bound:.1e})"
-    elif method == "policy":
-        bound = " (exact up to rounding)"
-    else:
-        bound = " (exact)"
+    bound = f" ({res.accuracy})"
     if len(res.initial_values) > 1:
         click.echo(f"{what} = {res.value:.10g} .. {res.value_max:.10g} over "
                    f"{len(res.initial_values)} initial states{bound}   [solve {secs['solve']:.3f} s, "
@@ -382,7 +378,7 @@ def check_cmd(model, formula, const, props_file, direction, aps, precision, meth
         click.echo(f"{what} = {res.value:.10g}{bound}   [solve {secs['solve']:.3f} s, "
                    f"total {total:.3f} s]")
     if sched_file:
-        click.echo(f"scheduler:   written to {sched_file}")
+        click.echo(f"scheduler:   written to {sched_file}   [{secs['scheduler']:.3f} s]")
     if st is not None:
         if st["error"] and st["value"] is None:
             click.echo(f"storm:       not available: {st['error']}")
@@ -423,7 +419,7 @@ def _check_properties(model, formula, props_file, const, aps, precision, method,
     t_build = _time.perf_counter() - t0
     extra = _ap_labels(m, aps)
     const_text = ",".join(f"{k}={v}" for k, v in model_consts.items()) or None
-    rows = []
+    rows, notes = [], []
     for spec in specs:
         t0 = _time.perf_counter()
         labels = property_labels(spec, m, prog, model_consts, extra_labels=extra)
@@ -434,11 +430,12 @@ def _check_properties(model, formula, props_file, const, aps, precision, method,
             write_scheduler(sched_file, res.product, res.scheduler, formula=spec.text)
         what = "P" if m.kind == "dtmc" else spec.query
         row = {"name": spec.name, "property": spec.text, "query": what, "value": res.value,
-               "bound": res.bound,
+               "bound": res.bound, "method": res.method,
                "result": res.value if spec.is_query else spec.holds(res.initial_values),
                "seconds": round(_time.perf_counter() - t0, 6)}
         if spec.bound is not None:
             row["threshold"] = list(spec.bound)
+        notes.append(f" ({res.accuracy})" if res.reach.fallback else "")
         if len(res.initial_values) > 1:
             row["value_max"] = res.value_max
         if storm:
@@ -461,11 +458,11 @@ def _check_properties(model, formula, props_file, const, aps, precision, method,
         return
     click.echo(f"model:       {model} ({m.kind}): {m.num_states} states, {m.num_choices} "
                f"choices, {m.num_transitions} transitions   [{t_build:.3f} s]")
-    for spec, row in zip(specs, rows):
+    for spec, row, note in zip(specs, rows, notes):
         head = f'"{spec.name}": ' if spec.name else ""
         rng = (f" .. {row['value_max']:.10g} over {len(m.initial)} initial states"
                if "value_max" in row else "")
-        bound = f" (± {row['bound']:.1e})" if row["bound"] else ""
+        bound = note or (f" (± {row['bound']:.1e})" if row["bound"] else "")
         value = f"{row['query']} = {row['value']:.10g}{rng}{bound}"
         if spec.is_query:
             click.echo(f"{head}{spec.text}\n  {value}   [{row['seconds']:.3f} s]")

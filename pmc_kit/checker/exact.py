@@ -9,8 +9,8 @@ system (the MEC quotient of the undecided states, which has no end component, so
 fixpoint is unique and every policy of it is proper):
 
 * :class:`ConvergenceWatch` predicts early, from the rate at which the gap shrank
-  between two checkpoints (iterations ``500, 1000, 2000, ...``), whether the target
-  gap will be reached within a few times the iterations done so far;
+  between two checkpoints (iterations ``128, 256, 512, ...``), whether the target
+  gap will be reached within ten times the iterations done so far;
 * :func:`solve_quotient` solves it: one sparse LU for a DTMC (one row per state),
   policy iteration with exact sparse LU evaluations for an MDP (started from the
   greedy policy of the bounds reached so far, switching only on strict improvement).
@@ -32,6 +32,9 @@ from .policyiter import first_per_group
 __all__ = ["ConvergenceWatch", "solve_quotient", "EXACT_ROUNDS"]
 
 _EPS = np.finfo(float).eps
+_EPS_EXT = float(np.finfo(np.longdouble).eps)
+#: Steps of iterative refinement (extended-precision residuals) per solve.
+REFINE_STEPS = 3
 #: Policy-iteration rounds of the exact solve of an MDP quotient.
 EXACT_ROUNDS = 1000
 
@@ -45,7 +48,7 @@ class ConvergenceWatch:
     no progress at all) is too slow.
     """
 
-    def __init__(self, target: float, first: int = 1000, factor: float = 4.0):
+    def __init__(self, target: float, first: int = 256, factor: float = 10.0):
         self.target = target
         self.next = max(first // 2, 1)
         self.factor = factor
@@ -67,17 +70,26 @@ class ConvergenceWatch:
 
 def _evaluate(B, b, rows, k):
     """Values and expected steps of the policy ``rows``: ``(x, w, residual)``, where
-    ``residual`` bounds ``|b - (I - P) x|`` including the rounding of computing it."""
+    ``residual`` bounds ``|b - (I - P) x|`` including the rounding of computing it.
+
+    Iterative refinement with residuals in extended precision (``np.longdouble``):
+    the solution is then accurate to about the double rounding of its entries even
+    where ``I - P`` is badly conditioned (long chains with tiny steps)."""
     M = (sp.identity(k, format="csr") - B[rows]).tocsr()
     lu = spla.splu(M.tocsc())
-    rhs = np.column_stack([b[rows], np.ones(k)])
-    X = lu.solve(rhs)
-    X = X + lu.solve(rhs - M @ X)  # one step of iterative refinement
+    # I - P in extended precision (its diagonal 1 - p exactly: no cancellation later)
+    Ml = (sp.identity(k, dtype=np.longdouble, format="csr")
+          - B[rows].astype(np.longdouble)).tocsr()
+    rhs = np.column_stack([b[rows], np.ones(k)]).astype(np.longdouble)
+    X = lu.solve(rhs.astype(np.float64))
+    for _ in range(REFINE_STEPS):
+        R = rhs - Ml @ X.astype(np.longdouble)  # the residual, in extended precision
+        X = X + lu.solve(R.astype(np.float64))
     x, w = X[:, 0].copy(), X[:, 1].copy()
-    r = np.abs(b[rows] - M @ x)
-    # rounding of the residual itself: (entries + 2) ulps of |b| + |M| |x| per row
+    r = np.abs(rhs[:, 0] - Ml @ x.astype(np.longdouble)).astype(np.float64)
+    # rounding of that residual: (entries + 2) ulps (extended) of |b| + |I - P| |x|
     absM = sp.csr_matrix((np.abs(M.data), M.indices, M.indptr), shape=M.shape)
-    rnd = (np.diff(M.indptr) + 2.0) * _EPS * (np.abs(b[rows]) + absM @ np.abs(x))
+    rnd = (np.diff(M.indptr) + 2.0) * _EPS_EXT * (np.abs(b[rows]) + absM @ np.abs(x))
     return x, w, float(np.max(r + rnd, initial=0.0))
 
 

@@ -190,8 +190,9 @@ def optimistic_phase(bellman, lo, precision, max_iterations, watch: bool = False
     """
     it = 0
     delta = precision
-    rate = ConvergenceWatch(delta) if watch else None
     while it < max_iterations and delta > 1e-300:
+        rate = ConvergenceWatch(delta) if watch else None
+        start = it
         while it < max_iterations:
             it += 1
             nl = bellman(lo)
@@ -200,7 +201,7 @@ def optimistic_phase(bellman, lo, precision, max_iterations, watch: bool = False
             lo = nl
             if diff <= delta:
                 break
-            if rate is not None and rate.too_slow(it, diff):
+            if rate is not None and rate.too_slow(it - start, diff):
                 return lo, np.ones_like(lo), it, True
         up = np.minimum(lo + precision, 1.0)
         for _ in range(max(16, it // 10)):

@@ -75,6 +75,9 @@ class CheckResult:
         model's) for every product state; among the optimal schedulers one with the
         least expected time to the accepting components and, inside them, to the next
         ``Inf`` state (see the module docstring).  ``None`` with ``scheduler=False``.
+    method : str
+        The solver that answered (:attr:`ReachResult.method`), e.g. ``"topological"``
+        or, after a fallback, ``"sparse LU (interval iteration stalled)"``.
     seconds : dict
         Time per phase: ``translate``, ``product``, ``mec``, ``solve`` (and ``scheduler``
         when one was computed).
@@ -94,6 +97,20 @@ class CheckResult:
     scheduler: np.ndarray | None
     formula: object = None
     seconds: dict = field(default_factory=dict)
+    method: str = ""
+
+    @property
+    def accuracy(self) -> str:
+        """How precise :attr:`value` is, in words: ``"± 9.9e-14"``, ``"exact"`` (decided
+        by graph algorithms or in one exact pass), ``"exact up to rounding"`` (a linear
+        solve), with the fallback solver if one answered (``"exact up to rounding: sparse
+        LU after interval iteration stalled"``)."""
+        fb = self.reach.fallback
+        if self.bound:
+            return f"± {self.bound:.1e}" + (f"; {fb}" if fb else "")
+        if fb or self.reach.bound != self.reach.bound:
+            return "exact up to rounding" + (f": {fb}" if fb else "")
+        return "exact"
 
     def sizes(self) -> dict:
         m, p, a = self.product.model, self.product, self.product.dra
@@ -311,5 +328,5 @@ def check(model: SparseMDP, formula, *, maximize: bool = True, method: Method = 
                        initial_values=vals, lower=float(lo[i_min]), upper=float(hi[i_min]),
                        bound=bound, maximize=maximize or is_dtmc, product=prod, accepting=acc,
                        num_accepting_components=count, reach=res, scheduler=sched, formula=phi,
-                       seconds=seconds)
+                       seconds=seconds, method=res.method)
 

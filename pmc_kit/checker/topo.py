@@ -214,7 +214,7 @@ def _interval_block(blk, bl, bu, lo, up, maximize, thresh, max_iterations, it0, 
 
     def stop(cause, msg):
         e = LimitExceeded(msg)
-        e.bounds, e.cause = (X[:, 0].copy(), X[:, 1].copy()), cause
+        e.bounds, e.cause, e.iterations = (X[:, 0].copy(), X[:, 1].copy()), cause, it
         return e
 
     while True:
@@ -243,14 +243,18 @@ def _interval_block(blk, bl, bu, lo, up, maximize, thresh, max_iterations, it0, 
 
 
 def _exact_block(blk, bl, bu, maximize, bounds, st):
-    """The block solved exactly for both constants (:func:`.exact.solve_quotient`), each
-    solution checked against the interval iteration's ``bounds``, widened by its error."""
+    """The block solved exactly (up to rounding, :func:`.exact.solve_quotient`) for its
+    lower and for its upper constants, each solution checked against the interval
+    iteration's ``bounds`` (and kept within them)."""
     lo_it, up_it = bounds
-    xl, solver, el = solve_quotient(blk.inner, bl, blk.offs, maximize, lo_it, up_it)
-    xu, _, eu = solve_quotient(blk.inner, bu, blk.offs, maximize, lo_it, up_it)
+    xl, solver, _ = solve_quotient(blk.inner, bl, blk.offs, maximize, lo_it, up_it)
+    xu = xl if np.array_equal(bl, bu) else \
+        solve_quotient(blk.inner, bu, blk.offs, maximize, lo_it, up_it)[0]
     st["exact"] = st.get("exact", 0) + 1
     st["exact_solver"] = solver
-    return np.maximum(np.maximum(xl - el, 0.0), lo_it), np.minimum(np.minimum(xu + eu, 1.0), up_it)
+    lo = np.clip(xl, lo_it, up_it)
+    up = np.clip(xu, lo_it, up_it)
+    return np.minimum(lo, up), np.maximum(lo, up)
 
 
 def _greedy(q, offs, k, maximize):
@@ -470,8 +474,8 @@ def topological_bounds(B: sp.csr_matrix, b: np.ndarray, offs: np.ndarray, maximi
     unless ``exact``: then a level whose interval iteration stalls, runs out of
     iterations or converges too slowly (:class:`.exact.ConvergenceWatch`) is solved
     exactly instead (:func:`.exact.solve_quotient`, for its lower and its upper
-    constants), and its bounds are the solutions widened by their rounding error bound;
-    ``stats`` then counts such levels (``exact``) with the solver and the reason.
+    constants: exact up to rounding), whose solutions become its bounds; ``stats`` then
+    counts such levels (``exact``) with the solver and the reason.
     """
     k = B.shape[1]
     LO = np.zeros(k)
@@ -533,6 +537,7 @@ def topological_bounds(B: sp.csr_matrix, b: np.ndarray, offs: np.ndarray, maximi
                     if not exact:
                         raise
                     st["exact_cause"] = f"interval iteration {e.cause}"
+                    it = e.iterations
                     lo, up = _exact_block(blk, bl, bu, maximize, e.bounds, st)
         LO[groups] = lo
         UP[groups] = up

@@ -295,3 +295,44 @@ def exact_scheduler_value_steps(trans: dict, pick, target, stay, done):
     (one action index per state, in the order of ``trans[s]``)."""
     P = _exact_rows(trans, pick)
     return exact_dtmc_reach(P, set(target), set(stay)), exact_dtmc_steps(P, set(done))
+
+
+# ----------------------------------------------------------------------- slow chains
+def leaky_chain(N: int, p: float, q: float, *, mdp: bool = False) -> SparseMDP:
+    """The chain of ``models/leaky_chain.prism`` (``_mdp.prism`` with ``mdp``) as a
+    SparseMDP: states ``0..N``, ``0`` and ``N`` absorbing (``goal`` = ``N``); an inner state
+    moves right w.p. ``q``, left w.p. ``p``, else stays; the MDP may also swap ``p`` and ``q``."""
+    trans = {}
+    for i in range(N + 1):
+        if i in (0, N):
+            trans[i] = {"end": {i: 1.0}}
+            continue
+        trans[i] = {"right": {i + 1: q, i - 1: p, i: 1.0 - p - q}}
+        if mdp:
+            trans[i]["left"] = {i + 1: p, i - 1: q, i: 1.0 - p - q}
+    return SparseMDP.from_dict(trans, labels={"goal": [N], "ruin": [0]}, initial=N // 2,
+                               kind="mdp" if mdp else "dtmc")
+
+
+def leaky_chain_exact(N: int, p: float, q: float, s: int) -> Fraction:
+    """Exact ``P(F goal)`` from ``s`` in :func:`leaky_chain`'s DTMC (gambler's ruin):
+    ``(1 - r^s) / (1 - r^N)`` with ``r = p / q``, or ``s / N`` if ``p = q``.  (The MDP's
+    ``Pmax`` is this with the larger of the two as ``q``, its ``Pmin`` with the smaller.)"""
+    p, q = Fraction(p), Fraction(q)
+    if p == q:
+        return Fraction(s, N)
+    r = p / q
+    return (1 - r ** s) / (1 - r ** N)
+
+
+def leaky_chain_value(N: int, p: float, q: float, s: int) -> float:
+    """:func:`leaky_chain_exact` to 60 significant digits (``decimal``; fast for long
+    chains, where the exact rational has hundreds of thousands of digits), as a float."""
+    import decimal
+    with decimal.localcontext() as ctx:
+        ctx.prec = 60
+        P, Q = decimal.Decimal(p), decimal.Decimal(q)  # exact: binary fractions
+        if P == Q:
+            return float(decimal.Decimal(s) / decimal.Decimal(N))
+        r = P / Q
+        return float((1 - r ** s) / (1 - r ** N))
