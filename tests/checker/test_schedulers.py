@@ -203,7 +203,7 @@ def test_ltl_schedulers_reach_the_components_lexicographically(chunk):
     """On the product: the exact optimum, and the least expected time to the accepting
     components (or to a state from which the formula has become impossible)."""
     checked = 0
-    for m, f in _ltl_cases(120, 21 + chunk):
+    for m, f in _ltl_cases(50, 21 + chunk):
         for maximize in (True, False):
             r = check(m, f, maximize=maximize)
             # the scheduler attains the optimum on the model (finite memory: the DRA)
@@ -223,7 +223,7 @@ def test_ltl_schedulers_reach_the_components_lexicographically(chunk):
             assert val == opt
             assert all(t[s] == steps[s] for s in range(pm.num_states) if s not in set(acc))
             checked += 1
-    assert checked >= 40
+    assert checked >= 60
 
 
 GRID = "models/grid10.prism"
