@@ -257,7 +257,10 @@ def check(model: SparseMDP, formula, *, maximize: bool = True, method: Method = 
         are then checked); optimistic value iteration (Hartmanns & Kaminski, CAV 2020)
         and interval iteration (Haddad & Monmege; Baier et al., CAV 2017) iterate on the
         whole quotient.  Policy iteration solves exactly (up to the floating-point
-        rounding of its linear solves).
+        rounding of its linear solves).  Should a sound method stall in floating point
+        or converge too slowly (long chains with tiny steps), an exact solve answers
+        instead, checked against the bounds reached (:mod:`.exact`);
+        :attr:`CheckResult.method` and :attr:`CheckResult.accuracy` say so.
     labels : mapping, optional
         Extra propositions as state masks (name -> ``bool[n]``).
     scheduler : bool

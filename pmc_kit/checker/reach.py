@@ -15,8 +15,12 @@ Methods
     value per undecided state or collapsed MEC, constant columns folded into
     a vector).  The bound holds in exact arithmetic; in floating point up to a
     few ulps.  If the bounds stop moving before meeting (precision below the
-    floating-point resolution) or ``max_iterations`` is exhausted,
-    :class:`~pmc_kit.errors.LimitExceeded` is raised with the achieved bound.
+    floating-point resolution), ``max_iterations`` is exhausted or the gap shrinks
+    so slowly that it would need more than ten times the iterations done so far
+    (checked at iterations 256, 512, ...), the quotient is solved exactly instead
+    (:mod:`.exact`: sparse LU for a DTMC, policy iteration with exact evaluations
+    for an MDP), and the solution is checked against the bounds reached;
+    ``fallback=False`` raises :class:`~pmc_kit.errors.LimitExceeded` instead.
 ``"optimistic"``
     Optimistic value iteration (Hartmanns & Kaminski, CAV 2020) on the same
     quotient: the lower bound is iterated alone, then an upper bound is guessed
@@ -31,8 +35,9 @@ Methods
     lower and an upper bound (falling back to interval iteration from the verified
     bounds), small ones by interval iteration.  Same guarantee as ``"interval"``;
     much faster on large models with long paths (grid worlds), where value
-    iteration needs thousands of sweeps.  Falls back to ``"optimistic"`` if a
-    level stalls in floating point.
+    iteration needs thousands of sweeps.  A level whose interval iteration stalls or
+    converges too slowly is solved exactly (:mod:`.exact`); with ``fallback=False``
+    the whole quotient goes to ``"optimistic"`` instead.
 ``"policy"``
     Policy iteration with exact sparse LU solves (``scipy.sparse.linalg.spsolve``)
     starting from a proper policy (value-iteration warm start, repaired to be

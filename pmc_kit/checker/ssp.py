@@ -5,17 +5,21 @@ on the goal) over a set of states and a set of allowed choices, by policy iterat
 with exact sparse LU evaluations (Bertsekas & Tsitsiklis' stochastic shortest path
 problem with unit costs).
 
-* The start is proper (it reaches the goal with probability 1): per state the allowed
-  choice with the largest probability of moving strictly closer to the goal, in
-  breadth-first distance over the allowed choices.  Every state may then reach the
-  goal along strictly decreasing distances, so the goal is reached almost surely.
-* A policy is switched only where another choice is strictly better (by more than a
-  relative ``1e-6`` of the expected time: smaller gains are left, they cost many rounds).  With positive step costs this keeps every policy proper
-  (``1 + P' T <= T`` bounds the expected time of the new policy by ``T``), so every
-  evaluation is a nonsingular M-matrix system, and policy iteration ends at an
-  optimal policy (up to the rounding of the solves).
-* A policy differing from the last factorised one in few rows is evaluated by GMRES
-  preconditioned with that factorisation (:func:`~.linalg.gmres`).
+* The start is proper (it reaches the goal with probability 1): cheapest paths to the
+  goal, an entry of probability ``p`` costing ``1 / p`` (Dijkstra); each state takes a
+  choice leading to a state of strictly smaller cost, so the goal is reached with
+  positive probability from everywhere, hence almost surely.
+* A policy is switched only where another choice is better by more than a relative
+  ``1e-5`` of the expected time (smaller gains cost many rounds for nothing).  With
+  positive step costs this keeps every policy proper (``1 + P' T <= T`` bounds the
+  expected time of the new policy by ``T``), so every evaluation is a nonsingular
+  M-matrix system, and policy iteration ends at an optimal policy (up to that
+  tolerance).  While many states improve, value-iteration sweeps from the policy's
+  values look further ahead (modified policy iteration).
+* The strongly connected components of the allowed choices are solved level by level
+  (:func:`.topo.quotient_levels`), each with its own factorisations; a policy differing
+  from the last factorised one in few rows is evaluated by GMRES preconditioned with
+  that factorisation (:func:`~.linalg.gmres`).
 
 A goal state may also be one of the states solved for: its value is then the expected
 number of steps until the goal is entered *again* (at least one step), which is what a
@@ -39,13 +43,16 @@ from .topo import quotient_levels
 
 __all__ = ["StepsResult", "min_expected_steps"]
 
-#: Relative improvement below which policy iteration does not switch (solver noise).
-IMPROVE_TOL = 1e-6
+#: Relative improvement below which policy iteration does not switch.
+IMPROVE_TOL = 1e-5
 #: A policy differing from the factorised one in at most this many rows is evaluated
 #: by GMRES preconditioned with that factorisation (at most ``rows + 8`` solves).
 KRYLOV_MAX_CHANGED = 32
-#: Value-iteration sweeps between two policy evaluations (modified policy iteration).
+#: Value-iteration sweeps between two policy evaluations (modified policy iteration),
+#: this many times more after the first one (whose policy is only a heuristic).
 SWEEPS = 32
+FIRST_SWEEPS = 4
+_EPS = np.finfo(float).eps
 
 
 @dataclass(eq=False)
@@ -170,19 +177,20 @@ def _solve_block(A, c, offs, rows, sweeps: int, max_rounds: int):
         improve = best < T - IMPROVE_TOL * np.maximum(1.0, T)
         if not improve.any():
             break
-        # modified policy iteration: a few value-iteration sweeps from the policy's values
-        # (an upper bound, decreasing towards the optimum) carry the improvement further
-        # than one greedy step; the greedy policy of the result U is proper, since
-        # c + P U <= U.  Only while many states improve, or policy iteration is slow (as
-        # on long chains): near the end few rows change and the next evaluation is a
+        # modified policy iteration: while many states improve, value-iteration sweeps
+        # from the policy's values (an upper bound, decreasing towards the optimum) look
+        # further ahead than one greedy step, and the policy becomes greedy for their
+        # result U (keeping a choice only if as good on U up to rounding): then
+        # c + P U <= U, so the new policy is proper and not worse.  Near the end only
+        # the improving states switch: few rows change, and the next evaluation is a
         # cheap Krylov solve.
-        if sweeps and (np.count_nonzero(improve) > KRYLOV_MAX_CHANGED or rounds >= 4):
+        if sweeps and np.count_nonzero(improve) > KRYLOV_MAX_CHANGED:
             U = T
-            for _ in range(sweeps):
+            for _ in range(sweeps * (FIRST_SWEEPS if rounds == 1 else 1)):
                 U = np.minimum(np.minimum.reduceat(A @ U + c, offs), U)
             q = A @ U + c
             best = np.minimum.reduceat(q, offs)
-            improve |= best < q[rows] - IMPROVE_TOL * np.maximum(1.0, U)
+            improve |= best < q[rows] - 4 * _EPS * np.maximum(1.0, U)
         new = first_per_group(q <= best[grp], grp, k)
         rows = np.where(improve, new, rows)
     return T, rows, rounds, ev

@@ -34,7 +34,9 @@ with ``max(up - lo) <= 2 * precision``.
      rounding slack is scaled by the checked ``min(w - P_sigma w)``, so an inexact
      ``w`` is safe too.
      If a check fails the level falls back to interval iteration (started from
-     whatever bound was verified).
+     whatever bound was verified); with ``exact=True``, should that stall or converge
+     too slowly (:class:`.exact.ConvergenceWatch`), the level is solved exactly
+     (:func:`.exact.solve_quotient`) for its lower and its upper constants.
 
    The inherited gap of a level (a weighted average of its successors' gaps) never
    exceeds theirs, so level ``i`` of ``L`` is solved to a gap of at most

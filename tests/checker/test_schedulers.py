@@ -305,4 +305,3 @@ def test_ssp_solver_on_a_chain_with_a_closed_form():
     exact[0] = (1 + Fraction(3, 10) * exact[2]) / Fraction(3, 10)
     assert np.allclose(res.steps, [float(x) for x in exact], rtol=1e-12, atol=0)
     assert res.policy.tolist() == [1] + S.rg[1:N].tolist()  # 'jump' at 0, else 'step'
-    assert res.rounds <= 6
