@@ -305,3 +305,21 @@ def test_ssp_solver_on_a_chain_with_a_closed_form():
     exact[0] = (1 + Fraction(3, 10) * exact[2]) / Fraction(3, 10)
     assert np.allclose(res.steps, [float(x) for x in exact], rtol=1e-12, atol=0)
     assert res.policy.tolist() == [1] + S.rg[1:N].tolist()  # 'jump' at 0, else 'step'
+
+
+def test_cli_scheduler_file_finishes_the_task(tmp_path):
+    """``pmckit check --scheduler`` writes the progressing scheduler: read back, it
+    reaches the task within 1000 steps with probability at least 0.99."""
+    from click.testing import CliRunner
+
+    from pmc_kit.checker.policy import read_policy
+    from pmc_kit.cli import main
+
+    m = load_prism(GRID)
+    for name in ("s.json", "s.csv"):
+        path = str(tmp_path / name)
+        res = CliRunner().invoke(main, ["check", GRID, "F(A & F T)", "--scheduler", path])
+        assert res.exit_code == 0, res.output
+        assert "scheduler:   written to" in res.output
+        pr = verify_policy(m, "F(A & F T)", read_policy(path, m), horizon=1000)
+        assert pr.value == 1.0 and pr.bounded >= 0.99
