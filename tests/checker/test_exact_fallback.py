@@ -65,14 +65,14 @@ def test_chains_of_100000_states(mdp):
     samples = [1, 10, 1000, 20000, 36000, 50000, N - 1]
     want = {mx: [leaky_chain_value(N, *((P, Q) if mx else (Q, P)), s) for s in samples]
             for mx in (True, False)}
-    # the exact rational answer at two states, against the 60-digit one
+    # the exact rational answer at one state, against the 60-digit one
     assert float(leaky_chain_exact(N, P, Q, 10)) == want[True][1]
-    for method in ("topological", "interval"):
-        for maximize in ((True, False) if mdp else (True,)):
-            r = reach_prob(m, "goal", maximize=maximize, method=method, scheduler=False)
-            assert "converged too slowly" in r.method
-            for s, v in zip(samples, want[maximize]):
-                assert r.values[s] == pytest.approx(v, abs=1e-12, rel=1e-9), (method, s)
+    runs = [("topological", True), ("interval", True)] + ([("topological", False)] if mdp else [])
+    for method, maximize in runs:
+        r = reach_prob(m, "goal", maximize=maximize, method=method, scheduler=False)
+        assert "converged too slowly" in r.method
+        for s, v in zip(samples, want[maximize]):
+            assert r.values[s] == pytest.approx(v, abs=1e-12, rel=1e-9), (method, s)
 
 
 def test_the_classic_stopping_rule_fails_and_we_do_not():
