@@ -156,6 +156,26 @@ class _Evaluator:
         return refined(self.lu, M, rhs, 1)
 
 
+class _GroupMin:
+    """``min`` over the rows of each group (``np.minimum.reduceat(q, offs)``), column by
+    column when groups are small (a few gathers instead of one slow ``reduceat``)."""
+
+    def __init__(self, offs: np.ndarray, nrows: int):
+        lens = np.diff(np.r_[offs, nrows])
+        self.offs = offs
+        self.cols = None
+        if len(lens) and int(lens.max()) <= 8:
+            self.cols = [np.where(lens > j, offs + j, offs) for j in range(int(lens.max()))]
+
+    def __call__(self, q: np.ndarray) -> np.ndarray:
+        if self.cols is None:
+            return np.minimum.reduceat(q, self.offs)
+        out = q[self.cols[0]]
+        for c in self.cols[1:]:
+            np.minimum(out, q[c], out=out)
+        return out
+
+
 def _solve_block(A, c, offs, rows, sweeps: int, max_rounds: int):
     """Policy iteration on one block: ``T = min_rows c + A T``; returns ``(T, rows, rounds,
     evaluator)``.  ``rows`` is a proper initial policy (one row per group)."""
@@ -163,6 +183,7 @@ def _solve_block(A, c, offs, rows, sweeps: int, max_rounds: int):
     grp = np.repeat(np.arange(k), np.diff(np.r_[offs, A.shape[0]]))
     single = A.shape[0] == k
     ev = _Evaluator(A)
+    gmin = _GroupMin(offs, A.shape[0])
     T = None
     rounds = 0
     for rounds in range(1, max_rounds + 1):
@@ -173,7 +194,7 @@ def _solve_block(A, c, offs, rows, sweeps: int, max_rounds: int):
         if single:
             break
         q = A @ T + c
-        best = np.minimum.reduceat(q, offs)
+        best = gmin(q)
         improve = best < T - IMPROVE_TOL * np.maximum(1.0, T)
         if not improve.any():
             break
@@ -187,9 +208,9 @@ def _solve_block(A, c, offs, rows, sweeps: int, max_rounds: int):
         if sweeps and np.count_nonzero(improve) > KRYLOV_MAX_CHANGED:
             U = T
             for _ in range(sweeps * (FIRST_SWEEPS if rounds == 1 else 1)):
-                U = np.minimum(np.minimum.reduceat(A @ U + c, offs), U)
+                U = np.minimum(gmin(A @ U + c), U)
             q = A @ U + c
-            best = np.minimum.reduceat(q, offs)
+            best = gmin(q)
             improve |= best < q[rows] - 4 * _EPS * np.maximum(1.0, U)
         new = first_per_group(q <= best[grp], grp, k)
         rows = np.where(improve, new, rows)
