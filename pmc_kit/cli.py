@@ -516,7 +516,8 @@ def check_cmd(model, formula, const, props_file, direction, aps, precision, meth
         d = {"value": res.value, "bound": res.bound, "model": sizes["model"],
              "automaton": sizes["automaton"], "product": sizes["product"],
              "accepting_components": sizes["accepting_components"],
-             "seconds": {k: round(v, 6) for k, v in secs.items()}, "query": what}
+             "seconds": {k: round(v, 6) for k, v in secs.items()}, "query": what,
+             "method": res.method}
         if len(res.initial_values) > 1:
             d["value_max"] = res.value_max
         if st is not None:
@@ -535,12 +536,7 @@ def check_cmd(model, formula, const, props_file, direction, aps, precision, meth
     k = sizes["accepting_components"]
     kind = ("bottom SCC" if m.kind == "dtmc" else "end component") + ("s" if k != 1 else "")
     click.echo(f"accepting:   {k} {kind}   [{secs['mec']:.3f} s]")
-    if res.bound:
-        bound = f" (± {res.bound:.1e})"
-    elif method == "policy":
-        bound = " (exact up to rounding)"
-    else:
-        bound = " (exact)"
+    bound = f" ({res.accuracy})"
     if len(res.initial_values) > 1:
         click.echo(f"{what} = {res.value:.10g} .. {res.value_max:.10g} over "
                    f"{len(res.initial_values)} initial states{bound}   [solve {secs['solve']:.3f} s, "
@@ -549,7 +545,7 @@ def check_cmd(model, formula, const, props_file, direction, aps, precision, meth
         click.echo(f"{what} = {res.value:.10g}{bound}   [solve {secs['solve']:.3f} s, "
                    f"total {total:.3f} s]")
     if sched_file:
-        click.echo(f"scheduler:   written to {sched_file}")
+        click.echo(f"scheduler:   written to {sched_file}   [{secs['scheduler']:.3f} s]")
     if st is not None:
         from .checker.storm import describe
         click.echo(f"storm:       {describe(st)}")
@@ -609,13 +605,15 @@ def _check_properties(model, formula, props_file, const, aps, precision, method,
     extra = _ap_labels(m, aps)
     storm_args = ({"prism_path": model, "constants": format_constants(model_consts),
                    "timeout": storm_timeout} if storm else None)
-    rows = []
+    rows, notes = [], []
     for spec in specs:
         row, res = property_row(m, spec, prog, model_consts, method=method, precision=precision,
                                 extra_labels=extra, scheduler=sched_file is not None,
                                 storm=storm_args)
         if sched_file:
             write_property_scheduler(sched_file, res, spec)
+        reach = getattr(res, "reach", None)
+        notes.append(f" ({res.accuracy})" if reach is not None and reach.fallback else "")
         rows.append(row)
     total = _time.perf_counter() - t_start
     if as_json:
@@ -631,11 +629,11 @@ def _check_properties(model, formula, props_file, const, aps, precision, method,
         return
     click.echo(f"model:       {model} ({m.kind}): {m.num_states} states, {m.num_choices} "
                f"choices, {m.num_transitions} transitions   [{t_build:.3f} s]")
-    for spec, row in zip(specs, rows):
+    for spec, row, note in zip(specs, rows, notes):
         head = f'"{spec.name}": ' if spec.name else ""
         rng = (f" .. {row['value_max']:.10g} over {len(m.initial)} initial states"
                if "value_max" in row else "")
-        bound = f" (± {row['bound']:.1e})" if row["bound"] else ""
+        bound = note or (f" (± {row['bound']:.1e})" if row["bound"] else "")
         value = f"{row['query']} = {row['value']:.10g}{rng}{bound}"
         if spec.is_query:
             click.echo(f"{head}{spec.text}\n  {value}   [{row['seconds']:.3f} s]")

@@ -15,9 +15,14 @@ For a DTMC the accepting components are the bottom SCCs that avoid ``Fin_i`` and
 meet ``Inf_i`` for some ``i``, and the reachability is solved the same way.
 
 The optimal scheduler is memoryless on the product, i.e. a finite-memory scheduler
-of the model whose memory is the automaton state: outside the accepting components
-it follows the reachability scheduler, inside it moves towards ``Inf_i`` using only
-choices that stay in the component.
+of the model whose memory is the automaton state.  It makes progress (lexicographically:
+first the optimal probability, then the least expected time; :mod:`.schedulers`):
+outside the accepting components it follows the reachability scheduler, which among
+the optimal choices minimises the expected number of steps until an accepting
+component is entered or the formula has become impossible (where the components are
+reached almost surely: the expected number of steps to them); inside a component it
+minimises the expected number of steps to the next ``Inf_i`` state, using only choices
+that stay in the component.
 """
 
 from __future__ import annotations
@@ -31,10 +36,11 @@ import numpy as np
 from .._arrays import unique
 from ..automata.emptiness import accepting_cycle_states
 from ..explicit.mdp import SparseMDP
-from .graph import bottom_sccs, exists_reach, structure
+from .graph import bottom_sccs, structure
 from .mec import mec_decomposition
 from .product import Product, build_product
 from .reach import DEFAULT_PRECISION, ReachResult, reach_prob
+from .schedulers import component_stay_choices
 
 __all__ = ["CheckResult", "check", "accepting_components", "Method", "METHODS"]
 
@@ -67,9 +73,15 @@ class CheckResult:
         ``Pmax``, of ``!phi``'s for ``Pmin``).
     scheduler : int32[N] or None
         An optimal choice (index into the product's choices, which mirror the
-        model's) for every product state.
+        model's) for every product state; among the optimal schedulers one with the
+        least expected time to the accepting components and, inside them, to the next
+        ``Inf`` state (see the module docstring).  ``None`` with ``scheduler=False``.
+    method : str
+        The solver that answered (:attr:`ReachResult.method`), e.g. ``"topological"``
+        or, after a fallback, ``"sparse LU (interval iteration stalled)"``.
     seconds : dict
-        Time per phase: ``translate``, ``product``, ``mec``, ``solve``.
+        Time per phase: ``translate``, ``product``, ``mec``, ``solve`` (and ``scheduler``
+        when one was computed).
     """
 
     value: float
@@ -86,6 +98,20 @@ class CheckResult:
     scheduler: np.ndarray | None
     formula: object = None
     seconds: dict = field(default_factory=dict)
+    method: str = ""
+
+    @property
+    def accuracy(self) -> str:
+        """How precise :attr:`value` is, in words: ``"± 9.9e-14"``, ``"exact"`` (decided
+        by graph algorithms or in one exact pass), ``"exact up to rounding"`` (a linear
+        solve), with the fallback solver if one answered (``"exact up to rounding: sparse
+        LU after interval iteration stalled"``)."""
+        fb = self.reach.fallback
+        if self.bound:
+            return f"± {self.bound:.1e}" + (f"; {fb}" if fb else "")
+        if fb or self.reach.bound != self.reach.bound:
+            return "exact up to rounding" + (f": {fb}" if fb else "")
+        return "exact"
 
     def sizes(self) -> dict:
         m, p, a = self.product.model, self.product, self.product.dra
@@ -106,7 +132,8 @@ class CheckResult:
         return {(int(s), int(q)): int(c) for s, q, c in zip(p.orig_s, p.orig_q, ch)}
 
 
-def accepting_components(product: Product) -> tuple[np.ndarray, int, np.ndarray]:
+def accepting_components(product: Product, *, scheduler: bool = True
+                         ) -> tuple[np.ndarray, int, np.ndarray]:
     """Accepting end components (MDP) or bottom SCCs (DTMC) of a Rabin product.
 
     Returns
@@ -116,15 +143,24 @@ def accepting_components(product: Product) -> tuple[np.ndarray, int, np.ndarray]
     count : int
         Number of accepting components (counted per pair).
     stay_choice : int32[N]
-        For accepting states, a choice that stays in the component and moves towards
-        its ``Inf`` states (so following it visits them infinitely often almost
-        surely); ``-1`` elsewhere.
+        For accepting states, a choice that stays in the component and minimises the
+        expected number of steps to the next ``Inf`` state (so following it visits them
+        infinitely often, as often as possible); ``-1`` elsewhere, and everywhere with
+        ``scheduler=False`` (which skips that computation).
     """
+    acc, count, parts = _components(product)
+    stay = _stay_choices(product, parts) if scheduler else np.full(len(acc), -1, np.int32)
+    return acc, count, stay
+
+
+def _components(product: Product):
+    """``(accepting, count, parts)``: ``parts`` lists per Rabin pair with accepting
+    components ``(states, choices staying inside or None for a DTMC, Inf states)``."""
     mdp = product.mdp
     S = structure(mdp)
     N = mdp.num_states
     acc = np.zeros(N, bool)
-    stay = np.full(N, -1, np.int32)
+    parts = []
     count = 0
     for i in range(product.fin.shape[0]):
         # no Fin_i state, and an automaton state on a cycle through Inf_i avoiding Fin_i
@@ -155,25 +191,24 @@ def accepting_components(product: Product) -> tuple[np.ndarray, int, np.ndarray]
         if not in_acc.any():
             continue
         count += int(good.sum())
-        target = in_acc & product.inf[i]
-        _, ch = exists_reach(S, target, in_acc, choice_mask, return_choices=True)
-        # Inf states (and any state left without a choice) take their first choice
-        # inside the component
-        need = in_acc & (ch < 0)
-        if need.any():
-            if choice_mask is None:
-                ch[need] = S.rg[:-1][need]
-            else:
-                cs = S.choice_state
-                cand = np.flatnonzero(choice_mask & need[cs])
-                st, first = unique(cs[cand], return_index=True)
-                ch[st] = cand[first]
+        acc |= in_acc
+        parts.append((in_acc, choice_mask, product.inf[i]))
+    return acc, count, parts
+
+
+def _stay_choices(product: Product, parts) -> np.ndarray:
+    """The stay choice of every accepting state (see :func:`accepting_components`)."""
+    S = structure(product.mdp)
+    stay = np.full(S.n, -1, np.int32)
+    done = np.zeros(S.n, bool)
+    for in_acc, choice_mask, inf in parts:
         # a state in components of several pairs keeps the choice of the first pair: that
         # choice never leaves the first pair's component, so the run stays accepting
-        fresh = in_acc & ~acc
+        fresh = in_acc & ~done
+        ch = component_stay_choices(S, in_acc, choice_mask, inf)
         stay[fresh] = ch[fresh]
-        acc |= in_acc
-    return acc, count, stay
+        done |= in_acc
+    return stay
 
 
 def _translate(formula):
@@ -200,9 +235,17 @@ def check(model: SparseMDP, formula, *, maximize: bool = True, method: Method = 
         are then checked); optimistic value iteration (Hartmanns & Kaminski, CAV 2020)
         and interval iteration (Haddad & Monmege; Baier et al., CAV 2017) iterate on the
         whole quotient.  Policy iteration solves exactly (up to the floating-point
-        rounding of its linear solves).
+        rounding of its linear solves).  Should a sound method stall in floating point
+        or converge too slowly (long chains with tiny steps), an exact solve answers
+        instead, checked against the bounds reached (:mod:`.exact`);
+        :attr:`CheckResult.method` and :attr:`CheckResult.accuracy` say so.
     labels : mapping, optional
         Extra propositions as state masks (name -> ``bool[n]``).
+    scheduler : bool
+        Also compute an optimal scheduler that makes progress (see the module
+        docstring; :attr:`CheckResult.scheduler`).  It costs stochastic shortest path
+        solves on top of the probability (``seconds["scheduler"]``); pass ``False`` when
+        only the value is needed (``pmckit check`` computes it only with ``--scheduler``).
     dra : DRA, optional
         Use this automaton instead of translating (it must recognise ``formula``,
         or ``!formula`` when minimising an MDP).
@@ -239,20 +282,23 @@ def check(model: SparseMDP, formula, *, maximize: bool = True, method: Method = 
     prod = build_product(model, aut, labels=labels)
     seconds["product"] = time.perf_counter() - t0
     t0 = time.perf_counter()
-    acc, count, stay = accepting_components(prod)
+    acc, count, parts = _components(prod)
     seconds["mec"] = time.perf_counter() - t0
     t0 = time.perf_counter()
     solve_method = method if not (is_dtmc and method == "policy") else "linear"
     res = reach_prob(prod.mdp, acc, maximize=True, method=solve_method, precision=precision,
                      scheduler=scheduler and not is_dtmc)
-    seconds["solve"] = time.perf_counter() - t0
+    seconds["solve"] = time.perf_counter() - t0 - res.scheduler_seconds
     sched = None
     if scheduler:
+        t0 = time.perf_counter()
         if is_dtmc:
             sched = structure(prod.mdp).rg[:-1].astype(np.int32)
         else:
             sched = np.asarray(res.scheduler, dtype=np.int32).copy()
+            stay = _stay_choices(prod, parts)
             sched[acc] = stay[acc]
+        seconds["scheduler"] = time.perf_counter() - t0 + res.scheduler_seconds
     init = np.asarray(prod.mdp.initial)
     vals, lo, hi = res.values[init], res.lower[init], res.upper[init]
     if negate:
@@ -263,5 +309,5 @@ def check(model: SparseMDP, formula, *, maximize: bool = True, method: Method = 
                        initial_values=vals, lower=float(lo[i_min]), upper=float(hi[i_min]),
                        bound=bound, maximize=maximize or is_dtmc, product=prod, accepting=acc,
                        num_accepting_components=count, reach=res, scheduler=sched, formula=phi,
-                       seconds=seconds)
+                       seconds=seconds, method=res.method)
 

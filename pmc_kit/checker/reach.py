@@ -15,8 +15,12 @@ Methods
     value per undecided state or collapsed MEC, constant columns folded into
     a vector).  The bound holds in exact arithmetic; in floating point up to a
     few ulps.  If the bounds stop moving before meeting (precision below the
-    floating-point resolution) or ``max_iterations`` is exhausted,
-    :class:`~pmc_kit.errors.LimitExceeded` is raised with the achieved bound.
+    floating-point resolution), ``max_iterations`` is exhausted or the gap shrinks
+    so slowly that it would need more than ten times the iterations done so far
+    (checked at iterations 256, 512, ...), the quotient is solved exactly instead
+    (:mod:`.exact`: sparse LU for a DTMC, policy iteration with exact evaluations
+    for an MDP), and the solution is checked against the bounds reached;
+    ``fallback=False`` raises :class:`~pmc_kit.errors.LimitExceeded` instead.
 ``"optimistic"``
     Optimistic value iteration (Hartmanns & Kaminski, CAV 2020) on the same
     quotient: the lower bound is iterated alone, then an upper bound is guessed
@@ -31,8 +35,9 @@ Methods
     lower and an upper bound (falling back to interval iteration from the verified
     bounds), small ones by interval iteration.  Same guarantee as ``"interval"``;
     much faster on large models with long paths (grid worlds), where value
-    iteration needs thousands of sweeps.  Falls back to ``"optimistic"`` if a
-    level stalls in floating point.
+    iteration needs thousands of sweeps.  A level whose interval iteration stalls or
+    converges too slowly is solved exactly (:mod:`.exact`); with ``fallback=False``
+    the whole quotient goes to ``"optimistic"`` instead.
 ``"policy"``
     Policy iteration with exact sparse LU solves (``scipy.sparse.linalg.spsolve``)
     starting from a proper policy (value-iteration warm start, repaired to be
@@ -40,27 +45,30 @@ Methods
 ``"linear"``
     For DTMCs (one choice per state): one sparse linear solve.
 
-Every result carries an optimal memoryless scheduler (one choice index per
-state).  For ``Pmax`` the scheduler is chosen, among the choices that may be
-optimal, to decrease the distance to the target inside the sub-MDP of those
-choices, so it never idles in an end component.
+With ``scheduler=True`` (the default) the result carries an optimal memoryless
+scheduler (one choice index per state) that makes progress: among the choices that
+keep the optimal probability it minimises the expected number of steps until the
+outcome is decided, that is until a target state or a state of value 0 is entered
+(where the target is reached almost surely: the expected number of steps to the
+target), so it never idles in an end component (:mod:`.schedulers`).  This costs a
+stochastic shortest path solve on top of the probabilities; ``scheduler=False``
+skips it.
 """
 
 from __future__ import annotations
 
 import math
+import time
 from dataclasses import dataclass
 
 import numpy as np
-import scipy.sparse as sp
-import scipy.sparse.linalg as spla
 
-from .._arrays import unique
-from ..errors import LimitExceeded, ModelError
-from .graph import (_mask, _prefix_counts, all_successors_in, choices_of_states, exists_reach,
+from ..errors import ModelError
+from .graph import (_mask, all_successors_in, choices_of_states, exists_reach,
                     prob0a, prob0e, prob1a, prob1e, structure)
-from .mec import mec_decomposition
-from .topo import topological_bounds
+from .iterate import interval_iteration, topological_iteration
+from .policyiter import compact_matrix, group_offsets, policy_iteration
+from .schedulers import reach_scheduler
 
 __all__ = [
     "ReachResult",
@@ -77,8 +85,8 @@ __all__ = [
 DEFAULT_PRECISION = 1e-10
 #: Methods returning sound bounds within ``precision``.
 SOUND_METHODS = ("interval", "optimistic", "topological")
-#: Slack for comparing floating-point choice values when extracting schedulers.
-_SLACK = 1e-12
+#: Error allowed for the values of the exact methods when extracting schedulers.
+EXACT_SLACK = 1e-14
 
 
 @dataclass(frozen=True, eq=False)
@@ -103,7 +111,16 @@ class ReachResult:
         choices, ``row_group_start[s] <= scheduler[s] < row_group_start[s+1]``)
         for every state.
     method : str
+        The method that answered: the one asked for, or after a fallback the exact
+        solver and why, e.g. ``"sparse LU (interval iteration stalled)"`` or
+        ``"topological, policy iteration on 1 of 3 levels (interval iteration converged
+        too slowly)"``.
     maximize : bool
+    scheduler_seconds : float
+        Time spent computing ``scheduler`` (included in the caller's total).
+    fallback : str or None
+        After a fallback, what answered and why, as a phrase (``"sparse LU after
+        interval iteration stalled"``); ``None`` otherwise.
     """
 
     values: np.ndarray
@@ -114,6 +131,8 @@ class ReachResult:
     scheduler: np.ndarray | None
     method: str
     maximize: bool = True
+    scheduler_seconds: float = 0.0
+    fallback: str | None = None
 
     def at(self, state: int) -> float:
         return float(self.values[state])
@@ -136,27 +155,6 @@ def state_set(model, spec, *, default: bool | None = None) -> np.ndarray:
 
 
 # --------------------------------------------------------------------------- helpers
-def _group_offsets(keys: np.ndarray) -> np.ndarray:
-    """Start index of each run of equal (sorted) keys."""
-    if keys.size == 0:
-        return np.zeros(0, np.int64)
-    return np.flatnonzero(np.r_[True, keys[1:] != keys[:-1]])
-
-
-def _first_per_group(flag: np.ndarray, group: np.ndarray, num_groups: int) -> np.ndarray:
-    """Index of the first ``True`` of ``flag`` per group (``-1`` if none); ``group`` sorted."""
-    out = np.full(num_groups, -1, np.int64)
-    idx = np.flatnonzero(flag)
-    g = group[idx]
-    _, first = unique(g, return_index=True)
-    out[g[first]] = idx[first]
-    return out
-
-
-def _first_choices(S) -> np.ndarray:
-    return S.rg[:-1].astype(np.int32)
-
-
 def _check_method(S, method: str) -> None:
     if method not in SOUND_METHODS + ("policy", "linear"):
         raise ValueError(f"unknown method {method!r} (use 'interval', 'optimistic', "
@@ -165,334 +163,11 @@ def _check_method(S, method: str) -> None:
         raise ValueError("method 'linear' needs a DTMC (exactly one choice per state)")
 
 
-# --------------------------------------------------------------------------- policy iteration
-def _warm_policy(S, ms, chs, cpos, offs, const, reward, maximize, init, iterations):
-    """A good proper starting policy for policy iteration.
-
-    Runs up to ``iterations`` rounds of plain value iteration from 0, takes the
-    greedy policy and reverts to ``init`` every state that could not leave
-    ``ms`` under it.  ``init`` must move strictly closer to the complement of
-    ``ms`` (an attractor policy), which makes the repaired policy proper: states
-    kept greedy only reach greedy states that leave ``ms`` with probability 1,
-    reverted states follow the attractor to the exit or to such states.
-    """
-    pos = np.full(S.n, -1, np.int64)
-    pos[ms] = np.arange(len(ms))
-    B, b = _compact_matrix(S.matrix, chs, pos, len(ms), const)
-    if reward is not None:
-        b = b + reward[chs]
-    red = np.maximum.reduceat if maximize else np.minimum.reduceat
-    x = np.zeros(len(ms))
-    q = b
-    for _ in range(iterations):
-        q = B @ x + b
-        xn = red(q, offs)
-        done = np.max(np.abs(xn - x)) <= 1e-12 * max(1.0, float(np.max(np.abs(xn))))
-        x = xn
-        if done:
-            break
-    q = B @ x + b
-    best = red(q, offs)
-    first = _first_per_group(q == best[cpos], cpos, len(ms))
-    pol = chs[first]
-    # repair: states that cannot leave ms under the greedy policy
-    inside = np.zeros(S.n, bool)
-    inside[ms] = True
-    mask = np.zeros(S.c, bool)
-    mask[pol] = True
-    ok = exists_reach(S, ~inside, inside, mask)
-    bad = ~ok[ms]
-    pol[bad] = np.asarray(init, dtype=np.int64)[bad]
-    return pol
-
-
-def _policy_iteration(S, ms: np.ndarray, chs: np.ndarray, const: np.ndarray,
-                      reward: np.ndarray | None, maximize: bool, init: np.ndarray,
-                      max_iterations: int, tol: float = 1e-12,
-                      warm_iterations: int = 0) -> tuple[np.ndarray, np.ndarray, int]:
-    """Policy iteration on the states ``ms`` with allowed choices ``chs`` (sorted by state).
-
-    Values outside ``ms`` are fixed to ``const``; ``reward`` (per choice) is added
-    per step.  ``init`` is a proper initial choice per ``ms`` state, moving
-    towards the complement of ``ms``; with ``warm_iterations > 0`` the start is
-    improved by value iteration first (see :func:`_warm_policy`).  Only strict
-    improvements are taken, which keeps the policy proper.  Returns
-    ``(values float64[n], policy int64[len(ms)], evaluations)``.
-    """
-    n = S.n
-    A = S.matrix
-    pos = np.full(n, -1, np.int64)
-    pos[ms] = np.arange(len(ms))
-    cpos = pos[S.choice_state[chs]]
-    offs = _group_offsets(cpos)
-    if len(offs) != len(ms):
-        raise RuntimeError("internal error: a state has no allowed choice")
-    if warm_iterations > 0 and len(chs) > len(ms):
-        pol = _warm_policy(S, ms, chs, cpos, offs, const, reward, maximize, init,
-                           warm_iterations)
-    else:
-        pol = np.asarray(init, dtype=np.int64).copy()
-    A_all = A[chs]
-    r_all = reward[chs] if reward is not None else None
-    red = np.maximum.reduceat if maximize else np.minimum.reduceat
-    eye = sp.identity(len(ms), format="csr")
-    for it in range(1, max_iterations + 1):
-        P = A[pol]
-        rhs = P @ const
-        if reward is not None:
-            rhs = rhs + reward[pol]
-        M = (eye - P[:, ms]).tocsc()
-        x = np.atleast_1d(np.asarray(spla.spsolve(M, rhs), dtype=np.float64))
-        if not np.all(np.isfinite(x)):
-            raise RuntimeError("internal error: singular system in policy evaluation "
-                               "(the policy is not proper)")
-        v = const.astype(np.float64).copy()
-        v[ms] = x
-        q = A_all @ v
-        if r_all is not None:
-            q = q + r_all
-        best = red(q, offs)
-        scale = tol * np.maximum(1.0, np.abs(x))
-        improve = best > x + scale if maximize else best < x - scale
-        if not improve.any():
-            return v, pol, it
-        is_best = (q == best[cpos]) & improve[cpos]
-        first = _first_per_group(is_best, cpos, len(ms))
-        sel = np.flatnonzero(improve)
-        pol[sel] = chs[first[sel]]
-    raise LimitExceeded(f"policy iteration did not converge within {max_iterations} iterations")
-
-
-# --------------------------------------------------------------------------- interval iteration
-def _compact_matrix(A, rows: np.ndarray, col_map: np.ndarray, num_cols: int,
-                    const: np.ndarray) -> tuple[sp.csr_matrix, np.ndarray]:
-    """Rows ``rows`` of ``A`` with columns renumbered by ``col_map`` (``-1``: constant column).
-
-    Returns ``(B, b)`` with ``A[rows] @ x == B @ y + b`` when ``x[j] = y[col_map[j]]``
-    for mapped columns and ``x[j] = const[j]`` for the others.
-    """
-    sub = A[rows]
-    b = sub @ const
-    idt = sub.indices.dtype
-    cm = col_map.astype(idt)[sub.indices]
-    keep = cm >= 0
-    if keep.all():
-        return sp.csr_matrix((sub.data, cm, sub.indptr), shape=(len(rows), num_cols)), b
-    indptr = _prefix_counts(keep)[sub.indptr].astype(idt, copy=False)
-    B = sp.csr_matrix((sub.data[keep], cm[keep], indptr), shape=(len(rows), num_cols))
-    return B, b
-
-
-def _quotient(S, ms: np.ndarray, one: np.ndarray, maximize: bool, collapse: bool):
-    """The iteration system on the undecided states ``ms`` (MECs collapsed for ``Pmax``).
-
-    Returns ``(group, B, b, offs, num_groups)``: ``group[s]`` is the quotient state of
-    ``s`` (``-1`` outside ``ms``), ``B`` (``rows x num_groups``) and ``b`` the choices
-    kept (sorted by group, group ``g`` owning rows ``offs[g]:offs[g+1]``) with the
-    constant columns folded into ``b``.
-    """
-    n = S.n
-    chs = choices_of_states(S, ms)
-    cst = S.choice_state[chs]
-    group = np.full(n, -1, np.int64)
-    dec = None
-    if maximize and collapse and S.c != S.n:  # a DTMC has no end component among them
-        maybe = np.zeros(n, bool)
-        maybe[ms] = True
-        dec = mec_decomposition(S, state_mask=maybe)
-    if dec is not None and dec.num_mecs:
-        # quotient: a MEC is one state whose choices are those leaving it
-        k = dec.num_mecs
-        in_mec = dec.mec_of_state[ms] >= 0
-        group[ms[in_mec]] = dec.mec_of_state[ms[in_mec]]
-        group[ms[~in_mec]] = k + np.arange(int((~in_mec).sum()))
-        keep = ~dec.choice_mask[chs]
-        chs, cst = chs[keep], cst[keep]
-        gch = group[cst]
-        order = np.argsort(gch, kind="stable")
-        chs, gch = chs[order], gch[order]
-        num_groups = k + int((~in_mec).sum())
-    else:
-        group[ms] = np.arange(len(ms))
-        gch = group[cst]
-        num_groups = len(ms)
-    offs = _group_offsets(gch)
-    if len(offs) != num_groups:
-        raise RuntimeError("internal error: an end component without leaving choice "
-                           "among the undecided states")
-    B, b = _compact_matrix(S.matrix, chs, group, num_groups, one.astype(np.float64))
-    return group, B, b, offs, num_groups
-
-
-def _topological_iteration(S, ms: np.ndarray, one: np.ndarray, maximize: bool,
-                           precision: float, max_iterations: int):
-    """Topological sound iteration (:mod:`.topo`); returns ``(lower, upper, iters, bound)``."""
-    lower = np.zeros(S.n)
-    lower[one] = 1.0
-    upper = lower.copy()
-    if ms.size == 0:
-        return lower, upper, 0, 0.0
-    group, B, b, offs, _ = _quotient(S, ms, one, maximize, True)
-    try:
-        lo, up, it, bound = topological_bounds(B, b, offs, maximize, precision, max_iterations)
-    except LimitExceeded:
-        # a level stalled in floating point below its (tighter) share of the precision:
-        # plain optimistic interval iteration on the whole quotient decides
-        return _interval_iteration(S, ms, one, maximize, True, precision, max_iterations,
-                                   optimistic=True)
-    gs = group[ms]
-    lower[ms] = lo[gs]
-    upper[ms] = up[gs]
-    return lower, upper, it, bound
-
-
-def _interval_iteration(S, ms: np.ndarray, one: np.ndarray, maximize: bool, collapse: bool,
-                        precision: float, max_iterations: int, optimistic: bool = False):
-    """Interval iteration on the undecided states ``ms``; returns ``(lower, upper, iters, bound)``."""
-    n = S.n
-    lower = np.zeros(n)
-    lower[one] = 1.0
-    upper = lower.copy()
-    if ms.size == 0:
-        return lower, upper, 0, 0.0
-    group, B, b, offs, num_groups = _quotient(S, ms, one, maximize, collapse)
-    single = B.shape[0] == num_groups
-    red = np.maximum.reduceat if maximize else np.minimum.reduceat
-
-    def bellman(x):
-        q = B @ x
-        q += b
-        return q if single else red(q, offs)
-
-    lo = np.zeros(num_groups)
-    up = np.ones(num_groups)
-    it = 0
-    if optimistic:
-        lo, up, it = _optimistic_phase(bellman, lo, precision, max_iterations)
-    gap = 1.0
-    while it < max_iterations:
-        it += 1
-        ql = bellman(lo)
-        qu = bellman(up)
-        if not (np.any(ql > lo) or np.any(qu < up)):
-            gap = float(np.max(up - lo))
-            if gap > 2 * precision:  # a fixpoint in floating point: it would never move again
-                why = (f"precision {precision:g} is below the floating-point resolution"
-                       if collapse or not maximize else
-                       "the upper bound is stuck in an end component (collapse_mecs=False)")
-                raise LimitExceeded(f"interval iteration stalled after {it} iterations at "
-                                    f"bound {gap / 2:.3g}: {why}")
-        np.maximum(ql, lo, out=lo)  # monotone in exact arithmetic; keeps bounds sound
-        np.minimum(qu, up, out=up)
-        gap = float(np.max(up - lo))
-        if gap <= 2 * precision:
-            gs = group[ms]
-            lower[ms] = lo[gs]
-            upper[ms] = up[gs]
-            return lower, upper, it, gap / 2
-    raise LimitExceeded(
-        f"interval iteration did not reach precision {precision:g} within {max_iterations} "
-        f"iterations (achieved bound {gap / 2:.3g}); raise max_iterations or precision")
-
-
-def _optimistic_phase(bellman, lo, precision, max_iterations):
-    """Optimistic value iteration (Hartmanns & Kaminski, CAV 2020) to find an upper bound.
-
-    Iterates the lower bound alone until it changes by at most ``delta``, then
-    guesses ``up = lo + precision`` and iterates the guess: as soon as
-    ``bellman(up) <= up`` everywhere, ``up`` is a pre-fixpoint and hence (the
-    fixpoint on the quotient being unique) a sound upper bound.  If the guess
-    falls below the lower bound or does not verify within a budget, ``delta`` is
-    halved and the lower iteration resumes.  Returns ``(lo, up, iterations)``;
-    ``up`` is all ones if no guess could be verified (plain interval iteration
-    then takes over).
-    """
-    it = 0
-    delta = precision
-    while it < max_iterations and delta > 1e-300:
-        while it < max_iterations:
-            it += 1
-            nl = bellman(lo)
-            np.maximum(nl, lo, out=nl)
-            diff = float(np.max(nl - lo))
-            lo = nl
-            if diff <= delta:
-                break
-        up = np.minimum(lo + precision, 1.0)
-        for _ in range(max(16, it // 10)):
-            if it >= max_iterations:
-                break
-            it += 1
-            nl = bellman(lo)
-            np.maximum(nl, lo, out=lo)
-            nu = bellman(up)
-            if np.all(nu <= up):
-                return lo, np.minimum(nu, 1.0), it
-            if np.any(nu < lo):
-                break
-            up = nu
-        delta /= 2
-    return lo, np.ones_like(lo), it
-
-
-def _scheduler_max(S, target, one, maybe, lower, upper, one_choices) -> np.ndarray:
-    """Optimal Pmax scheduler: possibly-optimal choices that move towards the target."""
-    sched = _first_choices(S)
-    allowed = np.zeros(S.c, bool)
-    ms = np.flatnonzero(maybe)
-    if ms.size:
-        chs = choices_of_states(S, ms)
-        qU = S.matrix[chs] @ upper
-        ok = qU >= lower[S.choice_state[chs]] - _SLACK
-        allowed[chs[ok]] = True
-    one_nt = one & ~target
-    allowed |= all_successors_in(S, one) & one_nt[S.choice_state]
-    reached, ch = exists_reach(S, target, maybe | one, allowed, return_choices=True)
-    good = ch >= 0
-    sched[good] = ch[good]
-    missing = np.flatnonzero((maybe | one_nt) & ~good)
-    if missing.size:  # numerically unexpected: fall back to the greedy choice
-        if one_choices is not None:
-            oc = one_choices[missing]
-            sched[missing[oc >= 0]] = oc[oc >= 0]
-        rest = missing[~one[missing]]
-        if rest.size:
-            chs = choices_of_states(S, rest)
-            q = S.matrix[chs] @ (0.5 * (lower + upper))
-            cp = np.searchsorted(rest, S.choice_state[chs])
-            best = np.maximum.reduceat(q, _group_offsets(cp))
-            first = _first_per_group(q >= best[cp], cp, len(rest))
-            sched[rest] = chs[first]
-    return sched
-
-
-def _scheduler_min(S, target, zero, maybe, values, stay) -> np.ndarray:
-    """Optimal Pmin scheduler: greedy on the undecided states, stay in Pmin=0 on the zero states."""
-    sched = _first_choices(S)
-    ms = np.flatnonzero(maybe)
-    if ms.size:
-        chs = choices_of_states(S, ms)
-        q = S.matrix[chs] @ values
-        cp = np.searchsorted(ms, S.choice_state[chs])
-        best = np.minimum.reduceat(q, _group_offsets(cp))
-        first = _first_per_group(q <= best[cp], cp, len(ms))
-        sched[ms] = chs[first]
-    zs = np.flatnonzero(zero & stay & ~target)
-    if zs.size:
-        chs = choices_of_states(S, zs)
-        inside = all_successors_in(S, zero)[chs]
-        cp = np.searchsorted(zs, S.choice_state[chs])
-        first = _first_per_group(inside, cp, len(zs))
-        ok = first >= 0
-        sched[zs[ok]] = chs[first[ok]]
-    return sched
-
-
 # --------------------------------------------------------------------------- public API
 def reach_prob(model, target, stay=None, *, maximize: bool = True, method: str = "interval",
                precision: float = DEFAULT_PRECISION, max_iterations: int = 1_000_000,
                scheduler: bool = True, collapse_mecs: bool = True,
-               warm_start: int = 1000) -> ReachResult:
+               warm_start: int = 1000, fallback: bool = True) -> ReachResult:
     """``Pmax`` (``maximize=True``) or ``Pmin`` of ``stay U target`` for every state.
 
     Parameters
@@ -507,9 +182,21 @@ def reach_prob(model, target, stay=None, *, maximize: bool = True, method: str =
     precision : float
         Absolute error bound guaranteed by the sound methods.
     max_iterations : int
-        Raise :class:`~pmc_kit.errors.LimitExceeded` instead of stalling.
+        Iteration budget of the sound methods (and of policy iteration).
+    fallback : bool
+        When a sound method stalls in floating point, exhausts ``max_iterations`` or
+        converges so slowly that it would need many times the iterations done so far
+        (:class:`~pmc_kit.checker.exact.ConvergenceWatch`), answer by an exact solve
+        instead (:func:`~pmc_kit.checker.exact.solve_quotient`: sparse LU for a DTMC,
+        policy iteration with exact evaluations for an MDP), checked against the sound
+        bounds reached so far.  ``"interval"`` and ``"optimistic"`` then return the exact
+        values (``bound`` is ``nan``); ``"topological"`` solves only the levels concerned
+        and keeps sound bounds.  :attr:`ReachResult.method` names the solver that
+        answered.  ``False``: raise :class:`~pmc_kit.errors.LimitExceeded` instead.
     scheduler : bool
-        Compute an optimal memoryless scheduler.
+        Compute an optimal memoryless scheduler (lexicographically: the optimal
+        probability, then the least expected number of steps until the target or a
+        state of value 0 is entered; see :mod:`.schedulers`).
     collapse_mecs : bool
         Collapse MECs for ``Pmax`` (needed for the upper bound to converge when
         the model has end components; only switch off for testing).
@@ -523,26 +210,25 @@ def reach_prob(model, target, stay=None, *, maximize: bool = True, method: str =
         raise ValueError("precision must be positive")
     tgt = state_set(model, target)
     sty = state_set(model, stay, default=True)
-    one_choices = None
     if maximize:
         zero = prob0a(S, tgt, sty)
-        if scheduler or method not in SOUND_METHODS:
-            one, one_choices = prob1e(S, tgt, sty, return_choices=True, reach=~zero)
-        else:
-            one = prob1e(S, tgt, sty, reach=~zero)
+        one = prob1e(S, tgt, sty, reach=~zero)
     else:
         zero = prob0e(S, tgt, sty)
         one = prob1a(S, tgt, sty, pmin_zero=zero)
     maybe = ~zero & ~one
     ms = np.flatnonzero(maybe)
+    note = None
+    # the exact fallback needs the quotient without end components
+    fallback = fallback and (collapse_mecs or not maximize)
     if method == "topological" and (collapse_mecs or not maximize):
-        lower, upper, iters, bound = _topological_iteration(S, ms, one, maximize, precision,
-                                                            max_iterations)
+        lower, upper, iters, bound, note = topological_iteration(
+            S, ms, one, maximize, precision, max_iterations, fallback)
         values = 0.5 * (lower + upper)
     elif method in SOUND_METHODS:
-        lower, upper, iters, bound = _interval_iteration(S, ms, one, maximize, collapse_mecs,
-                                                         precision, max_iterations,
-                                                         optimistic=method == "optimistic")
+        lower, upper, iters, bound, note = interval_iteration(
+            S, ms, one, maximize, collapse_mecs, precision, max_iterations,
+            optimistic=method == "optimistic", fallback=fallback)
         values = 0.5 * (lower + upper)
     else:
         const = one.astype(np.float64)
@@ -556,30 +242,32 @@ def reach_prob(model, target, stay=None, *, maximize: bool = True, method: str =
         else:
             init = S.rg[ms]  # every policy is proper on the undecided states
         if ms.size:
-            values, pol, iters = _policy_iteration(S, ms, chs, const, None, maximize, init,
-                                                   max_iterations, warm_iterations=warm_start)
+            values, _, iters = policy_iteration(S, ms, chs, const, None, maximize, init,
+                                                max_iterations, warm_iterations=warm_start)
         else:
-            values, pol, iters = const, np.zeros(0, np.int64), 0
+            values, iters = const, 0
         lower = upper = values
         bound = math.nan
     values = np.where(one, 1.0, np.where(zero, 0.0, values))
     sched = None
+    t_sched = 0.0
     if scheduler:
-        if method in SOUND_METHODS:
-            if maximize:
-                sched = _scheduler_max(S, tgt, one, maybe, lower, upper, one_choices)
-            else:
-                sched = _scheduler_min(S, tgt, zero, maybe, values, sty)
+        t0 = time.perf_counter()
+        if method in SOUND_METHODS and bound == bound:  # sound bounds (not an exact solve)
+            sched = reach_scheduler(S, tgt, zero, one, lower, upper, maximize, stay=sty)
         else:
-            if maximize:
-                sched = _first_choices(S)
-                oc = one_choices >= 0
-                sched[oc] = one_choices[oc]
-            else:
-                sched = _scheduler_min(S, tgt, zero, np.zeros(S.n, bool), values, sty)
-            sched[ms] = pol
+            sched = reach_scheduler(S, tgt, zero, one, values, values, maximize, stay=sty,
+                                    slack=EXACT_SLACK)
+        t_sched = time.perf_counter() - t0
+    answered = method
+    if note is not None:
+        solver, cause = note
+        answered = (f"{solver} ({cause})" if method != "topological" else
+                    f"topological, {solver} ({cause})")
     return ReachResult(values=values, lower=lower, upper=upper, bound=bound, iterations=iters,
-                       scheduler=sched, method=method, maximize=maximize)
+                       scheduler=sched, method=answered, maximize=maximize,
+                       scheduler_seconds=t_sched,
+                       fallback=None if note is None else f"{note[0]} after {note[1]}")
 
 
 def pmax(model, target, stay=None, **kw) -> ReachResult:
@@ -610,13 +298,13 @@ def bounded_reach(model, target, steps: int, stay=None, *, maximize: bool = True
     chs = choices_of_states(S, act)
     pos = np.full(S.n, -1, np.int64)
     pos[act] = np.arange(len(act))
-    B, b = _compact_matrix(S.matrix, chs, pos, len(act), x)
+    B, b = compact_matrix(S.matrix, chs, pos, len(act), x)
     y = np.zeros(len(act))
     if len(chs) == len(act):
         for _ in range(steps):
             y = B @ y + b
     else:
-        offs = _group_offsets(S.choice_state[chs])
+        offs = group_offsets(S.choice_state[chs])
         red = np.maximum.reduceat if maximize else np.minimum.reduceat
         for _ in range(steps):
             y = red(B @ y + b, offs)
@@ -657,19 +345,19 @@ def expected_reward(model, target, state_reward=None, choice_reward=None, *,
     chs = choices_of_states(S, ms)
     chs = chs[allowed[chs]]
     if maximize:
-        init = chs[_group_offsets(S.choice_state[chs])] if ms.size else np.zeros(0, np.int64)
+        init = chs[group_offsets(S.choice_state[chs])] if ms.size else np.zeros(0, np.int64)
     else:
         init = pchoices[ms]
     const = np.zeros(S.n)
     if ms.size:
-        values, pol, iters = _policy_iteration(S, ms, chs, const, r, maximize, init,
+        values, pol, iters = policy_iteration(S, ms, chs, const, r, maximize, init,
                                                max_iterations, warm_iterations=warm_start)
     else:
         values, pol, iters = const, np.zeros(0, np.int64), 0
     values = np.where(finite, values, np.inf)
     sched = None
     if scheduler:
-        sched = _first_choices(S)
+        sched = S.rg[:-1].astype(np.int32)
         sched[ms] = pol
     return ReachResult(values=values, lower=values, upper=values, bound=math.nan,
                        iterations=iters, scheduler=sched, method="policy", maximize=maximize)

@@ -33,7 +33,8 @@ def _sizes(m) -> dict:
 
 
 def _result(res: CheckResult, query: str) -> dict:
-    row = {"query": query, "value": res.value, "bound": res.bound}
+    row = {"query": query, "value": res.value, "bound": res.bound,
+           "method": getattr(res, "method", None) or None}
     if len(res.initial_values) > 1:
         row["value_max"] = res.value_max
     return row

@@ -34,7 +34,9 @@ with ``max(up - lo) <= 2 * precision``.
      rounding slack is scaled by the checked ``min(w - P_sigma w)``, so an inexact
      ``w`` is safe too.
      If a check fails the level falls back to interval iteration (started from
-     whatever bound was verified).
+     whatever bound was verified); with ``exact=True``, should that stall or converge
+     too slowly (:class:`.exact.ConvergenceWatch`), the level is solved exactly
+     (:func:`.exact.solve_quotient`) for its lower and its upper constants.
 
    The inherited gap of a level (a weighted average of its successors' gaps) never
    exceeds theirs, so level ``i`` of ``L`` is solved to a gap of at most
@@ -51,11 +53,16 @@ from __future__ import annotations
 import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
-from scipy.sparse.csgraph import breadth_first_order, connected_components, dijkstra
+from scipy.sparse.csgraph import connected_components
 
 from .._arrays import unique
 from ..errors import LimitExceeded
 from .graph import concat_ranges
+from .exact import ConvergenceWatch, solve_quotient
+from .linalg import PermutedLU as _PermutedLU
+from .linalg import gmres as _gmres
+from .linalg import refined as _refined
+from .topo_start import risk_policy as _risk_policy
 
 __all__ = ["topological_bounds", "quotient_levels"]
 
@@ -73,10 +80,6 @@ _ULPS = 8 * _EPS
 _KRYLOV_TOL = 1e-15
 #: Kahn rounds after which the remaining components form one block.
 MAX_LEVELS = 512
-#: Bellman sweeps (at most) of the risk estimate behind the initial policy.
-RISK_SWEEPS = 24
-#: Step cost of the initial policy's shortest paths (a tie-breaker below any relevant risk).
-RISK_STEP = 1e-15
 #: Preconditioner solves a Krylov solve of a new policy may take before re-factorising.
 KRYLOV_MAX_ITER = 24
 #: A policy differing from the factorised one in more rows is factorised anew.
@@ -199,31 +202,61 @@ def _reduce(q, offs, single, maximize):
     return (np.maximum if maximize else np.minimum).reduceat(q, offs, axis=0)
 
 
-def _interval_block(blk, bl, bu, lo, up, maximize, thresh, max_iterations, it0):
-    """Interval iteration on one block from sound bounds ``lo <= x* <= up``."""
+def _interval_block(blk, bl, bu, lo, up, maximize, thresh, max_iterations, it0, watch=False):
+    """Interval iteration on one block from sound bounds ``lo <= x* <= up``.
+
+    Raises :class:`LimitExceeded` when it stalls, runs out of iterations or (``watch``)
+    converges too slowly (:class:`.exact.ConvergenceWatch`); the exception carries the
+    bounds reached (``bounds``) and the reason (``cause``)."""
     A = blk.inner
     X = np.column_stack([lo, up])
     C = np.column_stack([bl, bu])
     it = it0
+    rate = ConvergenceWatch(thresh) if watch else None
+
+    def stop(cause, msg):
+        e = LimitExceeded(msg)
+        e.bounds, e.cause, e.iterations = (X[:, 0].copy(), X[:, 1].copy()), cause, it
+        return e
+
     while True:
         gap = float(np.max(X[:, 1] - X[:, 0])) if blk.k else 0.0
         if gap <= thresh:
             return X[:, 0].copy(), X[:, 1].copy(), it, gap
         if it >= max_iterations:
-            raise LimitExceeded(
-                f"interval iteration did not reach precision {thresh / 2:g} within "
-                f"{max_iterations} iterations (achieved bound {gap / 2:.3g}); raise "
-                f"max_iterations or precision")
+            raise stop("reached max_iterations",
+                       f"interval iteration did not reach precision {thresh / 2:g} within "
+                       f"{max_iterations} iterations (achieved bound {gap / 2:.3g}); raise "
+                       f"max_iterations or precision")
+        if rate is not None and rate.too_slow(it - it0, gap):
+            raise stop("converged too slowly",
+                       f"interval iteration converges too slowly (bound {gap / 2:.3g} after "
+                       f"{it - it0} iterations)")
         it += 1
         Q = A @ X
         Q += C
         Q = _reduce(Q, blk.offs, blk.single, maximize)
         if not (np.any(Q[:, 0] > X[:, 0]) or np.any(Q[:, 1] < X[:, 1])):
-            raise LimitExceeded(f"interval iteration stalled after {it} iterations at bound "
-                                f"{gap / 2:.3g}: precision {thresh / 2:g} is below the "
-                                f"floating-point resolution")
+            raise stop("stalled", f"interval iteration stalled after {it} iterations at bound "
+                                  f"{gap / 2:.3g}: precision {thresh / 2:g} is below the "
+                                  f"floating-point resolution")
         np.maximum(Q[:, 0], X[:, 0], out=X[:, 0])
         np.minimum(Q[:, 1], X[:, 1], out=X[:, 1])
+
+
+def _exact_block(blk, bl, bu, maximize, bounds, st):
+    """The block solved exactly (up to rounding, :func:`.exact.solve_quotient`) for its
+    lower and for its upper constants, each solution checked against the interval
+    iteration's ``bounds`` (and kept within them)."""
+    lo_it, up_it = bounds
+    xl, solver, _ = solve_quotient(blk.inner, bl, blk.offs, maximize, lo_it, up_it)
+    xu = xl if np.array_equal(bl, bu) else \
+        solve_quotient(blk.inner, bu, blk.offs, maximize, lo_it, up_it)[0]
+    st["exact"] = st.get("exact", 0) + 1
+    st["exact_solver"] = solver
+    lo = np.clip(xl, lo_it, up_it)
+    up = np.clip(xu, lo_it, up_it)
+    return np.minimum(lo, up), np.maximum(lo, up)
 
 
 def _greedy(q, offs, k, maximize):
@@ -234,211 +267,6 @@ def _greedy(q, offs, k, maximize):
     idx = np.flatnonzero(flag)
     _, first = unique(grp[idx], return_index=True)
     return idx[first], best, grp
-
-
-def _attractor_policy(blk, goal_rows, goal_score):
-    """A row per group moving (in BFS distance) towards the rows ``goal_rows``.
-
-    Groups that cannot reach a goal row get their first row.  Returns indices into
-    the block's rows.
-    """
-    A = blk.inner
-    k = blk.k
-    nrows = A.shape[0]
-    grp = np.repeat(np.arange(k), np.diff(np.r_[blk.offs, nrows]))
-    # reverse graph: column (successor group) -> group of the row; node k: the goal
-    rr = np.repeat(np.arange(nrows), np.diff(A.indptr))
-    src = np.r_[A.indices.astype(np.int64), np.full(int(goal_rows.sum()), k)]
-    dst = np.r_[grp[rr], grp[goal_rows]]
-    R = sp.csr_matrix((np.ones(len(src), np.int8), (src, dst)), shape=(k + 1, k + 1))
-    _, pred = breadth_first_order(R, k, directed=True, return_predecessors=True)
-    pred = pred[:k]
-    pol = blk.offs.copy()
-    # per group the row with the largest probability of moving to pred[g] (or of
-    # reaching a goal exit when pred[g] is the goal node)
-    want = pred[grp]
-    score = np.zeros(nrows)
-    inner_hit = A.indices == want[rr]
-    np.add.at(score, rr[inner_hit], A.data[inner_hit])
-    to_goal = (want == k) & goal_rows
-    score[to_goal] = 2.0 + goal_score[to_goal]
-    reach = want >= 0
-    best = np.maximum.reduceat(np.where(reach, score, -1.0), blk.offs)
-    ok = reach & (score == best[grp]) & (score > 0)
-    idx = np.flatnonzero(ok)
-    g, first = unique(grp[idx], return_index=True)
-    pol[g] = idx[first]
-    return pol
-
-
-def _risk_policy(blk, good, bad):
-    """A row per group following cheapest paths towards the good exits (indices into the rows).
-
-    ``good`` / ``bad`` are the masses of each row leaving the block towards helpful /
-    harmful exits.  A few Bellman sweeps give ``risk``: per row the least expected
-    harmful mass within the next steps; each row then moves to its most likely successor
-    (or to the good exits, when they are likelier) at cost ``risk + RISK_STEP``, and
-    Dijkstra (reverse graph, scipy) gives every group its cheapest path.  Groups without
-    such a path get the attractor's row.  Only a heuristic: policy iteration starts from
-    it, any policy is valid.
-    """
-    A = blk.inner
-    k = blk.k
-    offs = blk.offs
-    nrows = A.shape[0]
-    lens = np.diff(A.indptr)
-    grp = np.repeat(np.arange(k), np.diff(np.r_[offs, nrows]))
-    rr = np.repeat(np.arange(nrows), lens)
-    # most likely inner successor of each row (first on ties); the goal node k otherwise
-    nz = lens > 0
-    rowmax = np.zeros(nrows)
-    if A.nnz:
-        rowmax[nz] = np.maximum.reduceat(A.data, A.indptr[:-1][nz])
-    idx = np.flatnonzero(A.data == rowmax[rr])
-    r1, first = unique(rr[idx], return_index=True)
-    main = np.full(nrows, k, np.int64)
-    main[r1] = A.indices[idx[first]]
-    main[good > rowmax] = k
-    bad = np.where(bad > 1e-14, bad, 0.0)  # not the rounding of 1 - sum(row)
-    risk = bad.copy()
-    seeds = unique(grp[bad > 0])
-    if seeds.size and RISK_SWEEPS:
-        # the sweeps only reach the groups within RISK_SWEEPS steps of a harmful exit
-        AT = A.tocsc()
-        near = np.zeros(k, bool)
-        near[seeds] = True
-        front = seeds
-        for _ in range(RISK_SWEEPS):
-            g = grp[AT.indices[concat_ranges(AT.indptr[front], AT.indptr[front + 1])]]
-            g = unique(g[~near[g]])
-            if not g.size:
-                break
-            near[g] = True
-            front = g
-        S = np.flatnonzero(near)
-        ends = np.r_[offs, nrows]
-        rows = concat_ranges(ends[S], ends[S + 1])
-        sub, bad_s = A[rows], bad[rows]
-        offs_s = np.zeros(len(S), np.int64)
-        np.cumsum((ends[S + 1] - ends[S])[:-1], out=offs_s[1:])
-        m = np.zeros(k)
-        r = bad_s
-        for _ in range(RISK_SWEEPS):
-            m[S] = np.minimum.reduceat(r, offs_s)
-            new = bad_s + sub @ m
-            done = float(np.max(new - r)) <= 1e-17
-            r = new
-            if done:
-                break
-        risk[rows] = r
-    cost = np.minimum(risk, 1.0) + RISK_STEP
-    # reverse graph main(row) -> group(row), parallel edges: the cheapest
-    code = main * (k + 1) + grp
-    o = np.lexsort((cost, code))
-    cs = code[o]
-    sel = o[np.r_[True, cs[1:] != cs[:-1]]]
-    # sel is sorted by (main, group): the CSR arrays directly
-    rp = np.zeros(k + 2, np.int64)
-    np.cumsum(np.bincount(main[sel], minlength=k + 1), out=rp[1:])
-    R = sp.csr_matrix((cost[sel], grp[sel], rp), shape=(k + 1, k + 1))
-    D = np.r_[dijkstra(R, directed=True, indices=k)[:k], 0.0]
-    tot = cost + D[main]
-    tot[~np.isfinite(tot)] = np.inf
-    best = np.minimum.reduceat(tot, offs)
-    ok = (tot == best[grp]) & np.isfinite(tot)
-    idx = np.flatnonzero(ok)
-    g, first = unique(grp[idx], return_index=True)
-    if len(g) == k:
-        pol = np.empty(k, np.int64)
-        pol[g] = idx[first]
-        return pol
-    pol = _attractor_policy(blk, good > 1e-15, good)
-    pol[g] = idx[first]
-    return pol
-
-
-def _dot(V, w):
-    # row-wise dot products without (multi-threaded) BLAS: much faster on a busy machine
-    return np.einsum("ij,j->i", V, w)
-
-
-def _norm(v):
-    return float(np.sqrt(np.einsum("i,i->", v, v)))
-
-
-def _gmres(M, b, x, psolve, tol, maxit, restart=40):
-    """Restarted GMRES for ``M x = b`` from ``x``, right-preconditioned by ``psolve``.
-
-    Stops when the true residual is at most ``tol`` (max norm), after ``maxit``
-    preconditioner solves, or early when the residual falls too slowly (re-factorising
-    is then cheaper).  Returns ``(x, converged)``.
-    """
-    n = len(b)
-    used = 0
-    while True:
-        r = b - M @ x
-        if not np.all(np.isfinite(r)):
-            return x, False
-        if float(np.max(np.abs(r), initial=0.0)) <= tol:
-            return x, True
-        if used >= maxit:
-            return x, False
-        beta = _norm(r)
-        V = np.empty((restart + 1, n))
-        Z = np.empty((restart, n))
-        H = np.zeros((restart + 1, restart))
-        V[0] = r / beta
-        y = np.zeros(0)
-        j = 0
-        stalled = False
-        while j < restart and used < maxit:
-            Z[j] = psolve(V[j])
-            used += 1
-            w = M @ Z[j]
-            # classical Gram-Schmidt, twice
-            h = _dot(V[:j + 1], w)
-            w -= np.einsum("i,ij->j", h, V[:j + 1])
-            h2 = _dot(V[:j + 1], w)
-            w -= np.einsum("i,ij->j", h2, V[:j + 1])
-            hn = _norm(w)
-            H[:j + 1, j] = h + h2
-            H[j + 1, j] = hn
-            j += 1
-            e1 = np.zeros(j + 1)
-            e1[0] = beta
-            y = np.linalg.lstsq(H[:j + 1, :j], e1, rcond=None)[0]
-            est = float(np.linalg.norm(H[:j + 1, :j] @ y - e1))
-            if not hn > 1e-300 or est <= 0.25 * tol:
-                break
-            # far behind the pace reaching tol within maxit solves: give up
-            if used >= 12 and est > beta * (0.25 * tol / beta) ** (0.5 * used / maxit):
-                stalled = True
-                break
-            V[j] = w / hn
-        if j:
-            x = x + np.einsum("i,ij->j", y, Z[:j])
-        if stalled:
-            return x, False
-
-
-class _PermutedLU:
-    """LU of ``M[perm][:, perm]`` used as a solver of ``M``."""
-
-    def __init__(self, M, perm):
-        self.perm = perm
-        inv = np.empty(len(perm), np.int32)
-        inv[perm] = np.arange(len(perm), dtype=np.int32)
-        R = M[perm]                     # rows in order; relabel the columns (no sort needed)
-        Mp = sp.csr_matrix((R.data, inv[R.indices], R.indptr), shape=R.shape).tocsc()
-        # triangular in this order: no fill-in, no pivoting needed (M-matrix diagonal > 0)
-        self.lu = spla.splu(Mp, permc_spec="NATURAL", diag_pivot_thresh=0.0,
-                            options={"SymmetricMode": True})
-
-    def solve(self, rhs):
-        y = self.lu.solve(np.ascontiguousarray(rhs[self.perm]))
-        out = np.empty_like(y)
-        out[self.perm] = y
-        return out
 
 
 def _acyclic_order(blk) -> np.ndarray | None:
@@ -461,13 +289,6 @@ def _acyclic_order(blk) -> np.ndarray | None:
         return None
     # scipy numbers components in reverse topological order (successors first)
     return np.argsort(lab, kind="stable")
-
-
-def _refined(lu, M, rhs, steps=2):
-    x = lu.solve(rhs)
-    for _ in range(steps):
-        x = x + lu.solve(rhs - M @ x)
-    return x
 
 
 def _solve_verify(blk, bl, bu, maximize, thresh):
@@ -644,13 +465,19 @@ def _solve_verify(blk, bl, bu, maximize, thresh):
 
 def topological_bounds(B: sp.csr_matrix, b: np.ndarray, offs: np.ndarray, maximize: bool,
                        precision: float, max_iterations: int, *, solve: bool = True,
-                       stats: dict | None = None) -> tuple[np.ndarray, np.ndarray, int, float]:
+                       stats: dict | None = None,
+                       exact: bool = False) -> tuple[np.ndarray, np.ndarray, int, float]:
     """Sound bounds on the unique fixpoint of the quotient ``(B, b, offs)``.
 
     Returns ``(lo, up, iterations, bound)`` with ``bound = max(up - lo) / 2 <= precision``;
     ``iterations`` counts interval-iteration sweeps (each over one level) plus
     policy-iteration rounds.  ``solve=False`` disables solve-and-verify (pure
-    topological interval iteration).  Raises :class:`LimitExceeded` like interval iteration.
+    topological interval iteration).  Raises :class:`LimitExceeded` like interval iteration,
+    unless ``exact``: then a level whose interval iteration stalls, runs out of
+    iterations or converges too slowly (:class:`.exact.ConvergenceWatch`) is solved
+    exactly instead (:func:`.exact.solve_quotient`, for its lower and its upper
+    constants: exact up to rounding), whose solutions become its bounds; ``stats`` then
+    counts such levels (``exact``) with the solver and the reason.
     """
     k = B.shape[1]
     LO = np.zeros(k)
@@ -705,8 +532,15 @@ def topological_bounds(B: sp.csr_matrix, b: np.ndarray, offs: np.ndarray, maximi
                 lo, up = lo0, up0
             else:
                 st["interval"] += 1
-                lo, up, it, _ = _interval_block(blk, bl, bu, lo0, up0, maximize, thresh,
-                                                max_iterations, it)
+                try:
+                    lo, up, it, _ = _interval_block(blk, bl, bu, lo0, up0, maximize, thresh,
+                                                    max_iterations, it, watch=exact)
+                except LimitExceeded as e:
+                    if not exact:
+                        raise
+                    st["exact_cause"] = f"interval iteration {e.cause}"
+                    it = e.iterations
+                    lo, up = _exact_block(blk, bl, bu, maximize, e.bounds, st)
         LO[groups] = lo
         UP[groups] = up
     if stats is not None:

@@ -222,3 +222,117 @@ def num_schedulers(trans: dict) -> int:
     for s in trans:
         out *= len(trans[s])
     return out
+
+
+def exact_dtmc_steps(P: list[dict[int, Fraction]], done: set[int]) -> list[Fraction | None]:
+    """Exact expected number of steps of a DTMC until it enters ``done`` (0 on ``done``;
+    ``None`` where ``done`` is not reached almost surely)."""
+    n = len(P)
+    # states that can reach done; the others, and those that can reach them, never finish a.s.
+    can = set(done)
+    changed = True
+    while changed:
+        changed = False
+        for s in range(n):
+            if s not in can and any(t in can and p > 0 for t, p in P[s].items()):
+                can.add(s)
+                changed = True
+    bad = set(range(n)) - can
+    changed = True
+    while changed:
+        changed = False
+        for s in range(n):
+            if s not in bad and s not in done and any(t in bad and p > 0 for t, p in P[s].items()):
+                bad.add(s)
+                changed = True
+    unk = [s for s in range(n) if s not in done and s not in bad]
+    idx = {s: i for i, s in enumerate(unk)}
+    A = [[Fraction(0)] * len(unk) for _ in unk]
+    b = [Fraction(1)] * len(unk)
+    for s in unk:
+        i = idx[s]
+        A[i][i] += 1
+        for t, p in P[s].items():
+            if t in idx:
+                A[i][idx[t]] -= p
+    x = _solve_exact(A, b) if unk else []
+    out: list[Fraction | None] = [None] * n
+    for s in done:
+        out[s] = Fraction(0)
+    for s in unk:
+        out[s] = x[idx[s]]
+    return out
+
+
+def _exact_rows(trans: dict, pick) -> list[dict[int, Fraction]]:
+    acts = [list(trans[s].values()) for s in range(len(trans))]
+    return [{t: Fraction(p).limit_denominator(1 << 20) for t, p in acts[s][pick[s]].items()}
+            for s in range(len(trans))]
+
+
+def exact_lex_opt(trans: dict, target, stay, maximize: bool):
+    """The lexicographic optimum over memoryless deterministic schedulers, exactly: the
+    optimal values ``v`` of ``P(stay U target)`` (max or min), and among the schedulers
+    optimal in every state the least expected number of steps ``t`` until a target state
+    or a state of value 0 is entered (pointwise minimum; ``None`` where infinite)."""
+    n = len(trans)
+    target, stay = set(target), set(stay)
+    picks = list(itertools.product(*[range(len(trans[s])) for s in range(n)]))
+    vals = [exact_dtmc_reach(_exact_rows(trans, p), target, stay) for p in picks]
+    opt = [max(v[s] for v in vals) if maximize else min(v[s] for v in vals) for s in range(n)]
+    done = target | {s for s in range(n) if opt[s] == 0}
+    best: list[Fraction | None] = [None] * n
+    for p, v in zip(picks, vals):
+        if v != opt:
+            continue
+        t = exact_dtmc_steps(_exact_rows(trans, p), done)
+        best = [b if x is None else (x if b is None else min(b, x)) for b, x in zip(best, t)]
+    return opt, best
+
+
+def exact_scheduler_value_steps(trans: dict, pick, target, stay, done):
+    """Exact values and expected steps to ``done`` of the memoryless scheduler ``pick``
+    (one action index per state, in the order of ``trans[s]``)."""
+    P = _exact_rows(trans, pick)
+    return exact_dtmc_reach(P, set(target), set(stay)), exact_dtmc_steps(P, set(done))
+
+
+# ----------------------------------------------------------------------- slow chains
+def leaky_chain(N: int, p: float, q: float, *, mdp: bool = False) -> SparseMDP:
+    """The chain of ``models/leaky_chain.prism`` (``_mdp.prism`` with ``mdp``) as a
+    SparseMDP: states ``0..N``, ``0`` and ``N`` absorbing (``goal`` = ``N``); an inner state
+    moves right w.p. ``q``, left w.p. ``p``, else stays; the MDP may also swap ``p`` and ``q``."""
+    trans = {}
+    for i in range(N + 1):
+        if i in (0, N):
+            trans[i] = {"end": {i: 1.0}}
+            continue
+        trans[i] = {"right": {i + 1: q, i - 1: p, i: 1.0 - p - q}}
+        if mdp:
+            trans[i]["left"] = {i + 1: p, i - 1: q, i: 1.0 - p - q}
+    return SparseMDP.from_dict(trans, labels={"goal": [N], "ruin": [0]}, initial=N // 2,
+                               kind="mdp" if mdp else "dtmc")
+
+
+def leaky_chain_exact(N: int, p: float, q: float, s: int) -> Fraction:
+    """Exact ``P(F goal)`` from ``s`` in :func:`leaky_chain`'s DTMC (gambler's ruin):
+    ``(1 - r^s) / (1 - r^N)`` with ``r = p / q``, or ``s / N`` if ``p = q``.  (The MDP's
+    ``Pmax`` is this with the larger of the two as ``q``, its ``Pmin`` with the smaller.)"""
+    p, q = Fraction(p), Fraction(q)
+    if p == q:
+        return Fraction(s, N)
+    r = p / q
+    return (1 - r ** s) / (1 - r ** N)
+
+
+def leaky_chain_value(N: int, p: float, q: float, s: int) -> float:
+    """:func:`leaky_chain_exact` to 60 significant digits (``decimal``; fast for long
+    chains, where the exact rational has hundreds of thousands of digits), as a float."""
+    import decimal
+    with decimal.localcontext() as ctx:
+        ctx.prec = 60
+        P, Q = decimal.Decimal(p), decimal.Decimal(q)  # exact: binary fractions
+        if P == Q:
+            return float(decimal.Decimal(s) / decimal.Decimal(N))
+        r = P / Q
+        return float((1 - r ** s) / (1 - r ** N))
