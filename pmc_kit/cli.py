@@ -673,6 +673,8 @@ def verify_cmd(model, formula, policy, const, direction, aps, horizon, reward_na
     FORMULA's automaton, so a scheduler made for one formula can be verified against
     another.  FORMULA is LTL or a PRISM property (whose direction is the optimum's).
     The optimum is Pmin for a scheduler made for Pmin, else Pmax (--min/--max choose).
+    A step-dependent scheduler (of a step-bounded property) is verified against a
+    step-bounded property (any bound: after its last switch it keeps its decisions).
     """
     from .checker.policy import memory_labels, read_policy, verify_policy
     from .errors import ModelError
@@ -703,9 +705,13 @@ def verify_cmd(model, formula, policy, const, direction, aps, horizon, reward_na
         if maximize is None:
             maximize = spec.maximize_for(m)
     else:
-        phi = parse_ltl(formula)
+        phi, spec = parse_ltl(formula), None
         m, _ = _load_model(model, const)
         labels = _ap_labels(m, aps)
+    from .checker.step_scheduler import is_step_scheduler_file
+    if is_step_scheduler_file(policy):
+        _verify_steps(m, spec, formula, policy, labels, maximize, horizon, reward_name, as_json)
+        return
     rew = _reward_structure(model, m, const, reward_name) if reward_name is not None else None
     pol = read_policy(policy, m)
     r = verify_policy(m, phi, pol, maximize=maximize, horizon=horizon, reward=rew,
@@ -723,6 +729,22 @@ def verify_cmd(model, formula, policy, const, direction, aps, horizon, reward_na
     click.echo(r.summary())
     if rew is not None:
         click.echo(f"expected reward {reward_name!r} until acceptance: {r.expected_reward:.6g}")
+
+
+def _verify_steps(m, spec, formula, policy, labels, maximize, horizon, reward_name, as_json):
+    """``pmckit verify`` of a step-dependent scheduler (see :mod:`.checker.step_verify`)."""
+    from .checker.step_verify import verify_step_policy
+    from .errors import OptionError
+    for opt, given in (("--horizon", horizon is not None), ("--reward", reward_name is not None)):
+        if given:
+            raise OptionError(f"{opt} does not apply to a step-dependent scheduler ({policy})")
+    r = verify_step_policy(m, spec, policy, formula=formula, labels=labels, maximize=maximize)
+    if as_json:
+        _json_out(r.as_dict())
+        return
+    click.echo(r.summary())
+    if r.note:
+        click.echo(f"note: {r.note}")
 
 
 def _reward_structure(path: str, model, const: str | None, name: str):

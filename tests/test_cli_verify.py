@@ -230,7 +230,7 @@ BAD = {
                     "a second, different action for state (x=4, y=1)"),
     "choice mismatch": (_row(0, choice=9), "row 1: \"choice\": 9 of state (x=4, y=1)"),
     "steps": (_set(memory={"kind": "steps"}),
-              "step-dependent scheduler: verify it against its bounded property"),
+              "(index 0) has no decisions; every state needs one from step 0"),
     "unknown kind": (_set(memory={"kind": "stack"}), "unknown memory kind 'stack'"),
     "version 3": (_set(version=3), '"version": 3 is not supported'),
     "dra mixed": (_row(2, dra=None), 'some rows give a memory state ("dra") and others do not'),

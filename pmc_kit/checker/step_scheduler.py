@@ -39,9 +39,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..errors import ModelError
+from ..errors import ModelError, PolicyError
 
-__all__ = ["StepScheduler", "write_step_scheduler", "read_step_scheduler",
+__all__ = ["StepScheduler", "write_step_scheduler", "read_step_scheduler", "is_step_scheduler_file",
            "SCHEDULER_FORMAT", "STEP_SCHEDULER_VERSION"]
 
 SCHEDULER_FORMAT = "pmc_kit-scheduler"
@@ -189,83 +189,165 @@ def _resolve(model, path: str, s: int, action, where: str) -> int:
     if isinstance(action, int):
         if 0 <= action < hi - lo:
             return lo + action
-        raise ModelError(f"{path}: {where}: choice {action} out of range (the state has "
-                         f"{hi - lo} choices)")
+        raise PolicyError(f"{path}: {where}: choice {action} out of range (state "
+                          f"{model.state_name(s)} has {hi - lo} choices)")
+    if not isinstance(action, str):
+        raise PolicyError(f"{path}: {where}: an action is a name or a choice index, got "
+                          f"{action!r}")
     names = [model.action_names[a] for a in model.choice_action[lo:hi]]
     if names.count(action) == 1:
         return lo + names.index(action)
     if action in names:
-        raise ModelError(f"{path}: {where}: action {action!r} is ambiguous in this state "
-                         "(give the choice index)")
-    raise ModelError(f"{path}: {where}: unknown action {action!r} (the state has: "
-                     f"{', '.join(repr(x) for x in names)})")
+        raise PolicyError(f"{path}: {where}: action {action!r} is ambiguous in state "
+                          f"{model.state_name(s)} (give the choice index)")
+    raise PolicyError(f"{path}: {where}: unknown action {action!r} (state "
+                      f"{model.state_name(s)} has: {', '.join(repr(x) for x in names)})")
+
+
+def is_step_scheduler_file(path: str) -> bool:
+    """Whether ``path`` holds a step-dependent scheduler (JSON with ``"memory":
+    {"kind": "steps"}``, or CSV with a ``from_step`` column); unreadable or
+    malformed files are not (their reader reports them)."""
+    from .._io import read_text
+    from ..errors import PmcKitError
+    try:
+        text = read_text(path)
+    except PmcKitError:
+        return False
+    if str(path).endswith(".csv"):
+        header = next((ln for ln in text.splitlines() if ln and not ln.startswith("#")), "")
+        return "from_step" in [c.strip() for c in header.split(",")]
+    try:
+        doc = json.loads(text)
+    except ValueError:
+        return False
+    mem = doc.get("memory") if isinstance(doc, dict) else None
+    return isinstance(mem, dict) and mem.get("kind") == "steps"
+
+
+def _int(v) -> int | None:
+    """``v`` as an int, None unless it is one (booleans are not)."""
+    return v if isinstance(v, int) and not isinstance(v, bool) else None
 
 
 def read_step_scheduler(path: str, model) -> StepScheduler:
-    """Read a file written by :func:`write_step_scheduler` (JSON or CSV) for ``model``."""
-    text = open(path, encoding="utf-8").read()
+    """Read a file written by :func:`write_step_scheduler` (JSON or CSV) for ``model``.
+
+    Every malformed or ill-fitting file raises :class:`~pmc_kit.errors.PolicyError`
+    naming the file and the place: a state without decisions (or whose first is not
+    at step 0), decisions not in increasing ``from_step``, an unknown or ambiguous
+    action, a state index out of range or given twice.
+    """
+    from .._io import read_text
+    text = read_text(path)
     ev_t: list[int] = []
     ev_s: list[int] = []
     ev_c: list[int] = []
     n = model.num_states
+    last = np.full(n, -1, np.int64)   # the last from_step read per state
+    seen: dict[int, str] = {}
+
+    def fail(msg: str):
+        raise PolicyError(f"{path}: {msg}")
 
     def index(v, where) -> int:
-        try:
-            s = int(v)
-        except (TypeError, ValueError):
-            raise ModelError(f"{path}: {where}: bad state index {v!r}") from None
+        s = _int(v)
+        if s is None:
+            try:
+                s = int(v) if isinstance(v, str) else None
+            except ValueError:
+                s = None
+        if s is None:
+            fail(f"{where}: bad state index {v!r}")
         if not 0 <= s < n:
-            raise ModelError(f"{path}: {where}: state index {s} is out of range for this "
-                             f"model ({n} states)")
+            fail(f"{where}: state index {s} is out of range for this model ({n} states)")
         return s
+
+    def add(s: int, t, act, where: str) -> None:
+        if t is None or t < 0:
+            fail(f"{where}: from_step must be a non-negative integer")
+        if last[s] < 0 and t != 0:
+            fail(f"{where}: the decisions of state {model.state_name(s)} must start at "
+                 f"step 0 (the first is from step {t})")
+        if last[s] >= 0 and t <= last[s]:
+            fail(f"{where}: from_step {t} of state {model.state_name(s)} is not after "
+                 f"{int(last[s])} (the decisions must be in increasing from_step)")
+        last[s] = t
+        ev_t.append(t)
+        ev_s.append(s)
+        ev_c.append(_resolve(model, path, s, act, where))
 
     bound = 0
     if str(path).endswith(".csv"):
         rd = csv.DictReader(io.StringIO(text))
+        cols = rd.fieldnames or []
+        missing = [c for c in ("index", "from_step") if c not in cols]
+        if missing or not ({"action", "choice"} & set(cols)):
+            need = missing or ["action"]
+            fail(f"line 1: the header has no column {', '.join(repr(c) for c in need)} "
+                 f"(expected index, from_step, action, choice)")
         for k, r in enumerate(rd, start=2):
             where = f"line {k}"
+            s = index(r.get("index"), where)
             try:
-                s = index(r["index"], where)
-                t = int(r["from_step"])
-                act = int(r["choice"]) if r.get("choice") not in (None, "") else r["action"]
-            except (KeyError, ValueError, TypeError) as e:
-                raise ModelError(f"{path}: {where}: not a pmc_kit step scheduler row ({e})") \
-                    from None
-            ev_t.append(t)
-            ev_s.append(s)
-            ev_c.append(_resolve(model, path, s, act, where))
+                t = int(r.get("from_step") or "")
+            except ValueError:
+                fail(f"{where}: from_step {r.get('from_step')!r} is not an integer")
+            choice = r.get("choice")
+            try:
+                act = int(choice) if choice not in (None, "") else r.get("action")
+            except ValueError:
+                fail(f"{where}: choice {choice!r} is not an integer")
+            if act in (None, ""):
+                fail(f"{where}: no action")
+            add(s, t, act, where)
             bound = max(bound, t)
     else:
         try:
             doc = json.loads(text)
         except json.JSONDecodeError as e:
-            raise ModelError(f"{path}: not valid JSON (line {e.lineno}, column {e.colno}: "
-                             f"{e.msg})") from None
+            fail(f"not valid JSON (line {e.lineno}, column {e.colno}: {e.msg})")
         mem = doc.get("memory") if isinstance(doc, dict) else None
         if (not isinstance(doc, dict) or doc.get("format") != SCHEDULER_FORMAT
                 or not isinstance(mem, dict) or mem.get("kind") != "steps"):
-            raise ModelError(f"{path}: not a pmc_kit step scheduler (expected \"format\": "
-                             f"\"{SCHEDULER_FORMAT}\" with \"memory\": {{\"kind\": \"steps\"}})")
+            fail(f"not a pmc_kit step scheduler (expected \"format\": "
+                 f"\"{SCHEDULER_FORMAT}\" with \"memory\": {{\"kind\": \"steps\"}})")
         m = doc.get("model", {})
+        if not isinstance(m, dict):
+            fail("\"model\" must be an object with \"states\" and \"choices\"")
         if m and (m.get("states") != n or m.get("choices") != model.num_choices):
-            raise ModelError(f"{path}: the scheduler was made for a model with "
-                             f"{m.get('states')} states and {m.get('choices')} choices, but "
-                             f"this model has {n} states and {model.num_choices} choices")
-        bound = int(mem.get("bound", 0))
-        for k, row in enumerate(doc.get("states", [])):
+            fail(f"the scheduler was made for a model with {m.get('states')} states and "
+                 f"{m.get('choices')} choices, but this model has {n} states and "
+                 f"{model.num_choices} choices")
+        bound = _int(mem.get("bound", 0))
+        if bound is None or bound < 0:
+            fail(f"\"memory\": \"bound\" must be a non-negative integer, got "
+                 f"{mem.get('bound')!r}")
+        rows = doc.get("states", [])
+        if not isinstance(rows, list):
+            fail("\"states\" must be a list of states with their decisions")
+        for k, row in enumerate(rows):
             where = f"states[{k}]"
+            if not isinstance(row, dict):
+                fail(f"{where} must be an object with \"index\" and \"decisions\"")
             s = index(row.get("index"), where)
-            for item in row.get("decisions", []):
-                if not (isinstance(item, list) and len(item) == 2 and isinstance(item[0], int)):
-                    raise ModelError(f"{path}: {where}: a decision is [from_step, action], "
-                                     f"got {item!r}")
-                ev_t.append(item[0])
-                ev_s.append(s)
-                ev_c.append(_resolve(model, path, s, item[1], where))
-    if any(t < 0 for t in ev_t):
-        raise ModelError(f"{path}: a switch point has a negative step")
+            if s in seen:
+                fail(f"{where}: state index {s} is already given in {seen[s]}")
+            seen[s] = where
+            dec = row.get("decisions")
+            if not isinstance(dec, list) or not dec:
+                fail(f"{where}: \"decisions\" must be a non-empty list of [from_step, action]")
+            for j, item in enumerate(dec):
+                if not (isinstance(item, list) and len(item) == 2):
+                    fail(f"{where}: a decision is [from_step, action], got {item!r}")
+                add(s, _int(item[0]), item[1], f"{where}, decision {j + 1}")
+    lacking = np.flatnonzero(last < 0)
+    if lacking.size:
+        s = int(lacking[0])
+        fail(f"state {model.state_name(s)} (index {s}) has no decisions; every state needs "
+             f"one from step 0 ({lacking.size} of {n} states have none)")
     try:
         sched = StepScheduler.from_events(n, ev_t, ev_s, ev_c, bound)
     except ModelError as e:
-        raise ModelError(f"{path}: {e}") from None
+        fail(str(e))
     return sched

@@ -239,7 +239,7 @@ def test_step_scheduler_file_errors(tmp_path):
     f.write_text(json.dumps({"format": "pmc_kit-scheduler", "version": 2,
                              "memory": {"kind": "steps", "bound": 3},
                              "states": [{"index": s, "decisions": [[1, 0]]} for s in range(6)]}))
-    with pytest.raises(ModelError, match="from step 0"):
+    with pytest.raises(ModelError, match="must start at step 0"):
         read_step_scheduler(str(f), m)
     f.write_text('{"format": "pmc_kit-scheduler", "version": 2, "memory": {"kind": "automaton"}}')
     with pytest.raises(ModelError, match="not a pmc_kit step scheduler"):

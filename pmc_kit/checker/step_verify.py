@@ -1,0 +1,129 @@
+"""``pmckit verify`` for a step-dependent scheduler file: its value beside the optimum.
+
+A step-dependent scheduler (written by ``pmckit check --scheduler`` for a
+step-bounded property, ``"memory": {"kind": "steps"}``, see
+:mod:`.step_scheduler`) decides by the state and the step count.  Its decisions
+after its last switch point are stationary, so it is a scheduler for every step,
+and its value is defined for any step-bounded property on state formulas
+(``F``/``G``/``U`` with any window, possibly negated) and for an unbounded
+``F``/``G``/``U`` on state formulas: :func:`verify_step_policy` computes it with
+:func:`~pmc_kit.checker.bounded.verify_step_scheduler` (exact up to rounding, or
+within a sound bound after an early stop on a long stretch of constant decisions)
+and the optimum with :func:`~pmc_kit.checker.bounded.check_bounded`.  When the
+property constrains more steps than the scheduler was made for, the result
+carries a note that the scheduler keeps its last decisions.  Any other formula
+(an LTL formula with nested temporal operators) is refused with a clear error:
+it would need the step count as memory in a product automaton.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Mapping
+
+import numpy as np
+
+from ..errors import PolicyError
+from .bounded import check_bounded, verify_step_scheduler
+from .reach import DEFAULT_PRECISION
+from .step_scheduler import read_step_scheduler
+
+__all__ = ["StepPolicyResult", "verify_step_policy", "as_step_bounded"]
+
+
+def as_step_bounded(spec):
+    """The :class:`~pmc_kit.prism.steps.StepBounded` of a property: its bounded path,
+    or an unbounded ``F``/``G``/``U`` on state formulas (window ``[0, inf)``), else
+    None."""
+    if spec is None:
+        return None
+    if getattr(spec, "bounded", None) is not None:
+        return spec.bounded
+    from ..ltl import TRUE
+    from ..prism.steps import StepBounded
+    f, negated = getattr(spec, "path", None), False
+    while f is not None and f.op == "!" and not f.is_boolean():
+        f, negated = f.children[0], not negated
+    if f is None or f.op not in ("F", "G", "U") or not all(c.is_boolean() for c in f.children):
+        return None
+    left = f.children[0] if f.op == "U" else TRUE
+    return StepBounded(f.op, 0, None, f.children[-1], left, negated)
+
+
+@dataclass(frozen=True)
+class StepPolicyResult:
+    """The value of a step-dependent scheduler and the optimum (at the initial state,
+    the minimum over several); ``*_bound``: half the gap of sound bounds (0: exact up
+    to rounding); ``steps``: the scheduler's bound, ``horizon``: the property's (None:
+    unbounded)."""
+
+    value: float
+    optimum: float
+    query: str
+    value_bound: float
+    optimum_bound: float
+    steps: int
+    horizon: int | None
+    note: str | None = None
+
+    @property
+    def ratio(self) -> float:
+        if self.optimum == 0:
+            return 1.0 if self.value == 0 else float("inf")
+        return self.value / self.optimum
+
+    def summary(self) -> str:
+        """One line, e.g. ``policy 0.9000, Pmax 0.9000, 100.0%``."""
+        def show(v, b):
+            return f"{v:.4f}" + (f" (± {b:.1e})" if b else "")
+        s = f"policy {show(self.value, self.value_bound)}, {self.query} " \
+            f"{show(self.optimum, self.optimum_bound)}"
+        if self.query != "Pmin" and np.isfinite(self.ratio):
+            s += f", {100 * self.ratio:.1f}%"
+        return s
+
+    def as_dict(self) -> dict:
+        d = {"value": self.value, "optimum": self.optimum, "query": self.query,
+             "ratio": self.ratio, "memory": "steps", "steps": self.steps,
+             "horizon": self.horizon, "bound": self.value_bound,
+             "optimum_bound": self.optimum_bound}
+        if self.note:
+            d["note"] = self.note
+        return d
+
+
+def verify_step_policy(model, spec, path: str, *, formula: str = "",
+                       labels: Mapping[str, np.ndarray] | None = None,
+                       maximize: bool | None = None, method: str = "topological",
+                       precision: float = DEFAULT_PRECISION) -> StepPolicyResult:
+    """The value of the step-dependent scheduler in the file ``path`` for the
+    property ``spec`` (a :class:`~pmc_kit.prism.PropertySpec`, or None for an LTL
+    ``formula``) on ``model``, beside ``Pmax`` (``maximize``; default: the
+    property's direction) or ``Pmin``.  Raises :class:`~pmc_kit.errors.PolicyError`
+    for a formula that is not step-bounded (or a simple unbounded path) and for a
+    malformed file."""
+    bp = as_step_bounded(spec)
+    sched = read_step_scheduler(path, model)
+    if bp is None:
+        what = f"{formula!r} is" if formula else "the formula is"
+        raise PolicyError(
+            f"{path}: a step-dependent scheduler (made for {sched.bound} steps) is verified "
+            f"against a step-bounded PRISM property on state formulas, such as "
+            f"'Pmax=? [ F<={sched.bound} \"goal\" ]' (or an unbounded F, G or U); {what} "
+            f"not one")
+    if maximize is None:
+        maximize = spec.maximize_for(model)
+    is_dtmc = model.kind == "dtmc"
+    query = "P" if is_dtmc else ("Pmax" if maximize else "Pmin")
+    v = verify_step_scheduler(model, bp, sched, labels=labels, precision=precision)
+    o = check_bounded(model, bp, maximize=maximize, labels=labels, method=method,
+                      precision=precision)
+    note = None
+    last = int(sched.switch_steps()[-1])
+    if bp.hi is None or bp.horizon > sched.bound:
+        upto = "every step" if bp.hi is None else f"{bp.horizon} steps"
+        note = (f"the scheduler was made for {sched.bound} steps and the property constrains "
+                f"{upto}: from step {last} on it keeps its last decisions")
+    return StepPolicyResult(value=v.value, optimum=o.value, query=query,
+                            value_bound=v.bound, optimum_bound=o.bound, steps=sched.bound,
+                            horizon=bp.horizon if bp.hi is not None else None, note=note)
