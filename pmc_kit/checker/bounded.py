@@ -36,7 +36,9 @@ window's iterate and the unbounded value (the iterates of a window are monotone
 and converge to it), and, for the homogeneous phases (``G`` windows, prefixes),
 ratio bounds ``r_lo^R v <= T^R v <= r_hi^R v`` that hold for slowly mixing models
 whose values after ``10^7`` steps are far from the limit.  The first check is
-after 256 steps, later ones at every doubling; the value is then the midpoint
+after 256 steps, later ones after every half as many more steps again (the
+unbounded value is computed once, when at least as many steps remain as are
+done); the value is then the midpoint
 and ``bound`` half the gap, as for unbounded properties.  A prefix or window
 that neither repeats nor meets a certificate (e.g. a model with parts that
 converge at very different rates) iterates all its steps.

@@ -52,10 +52,13 @@ class StepKernel:
     """The step ``y -> opt_c (B y + b)`` on the choices of the states ``act``.
 
     ``S``: the model's structure; ``act``: sorted state indices; ``one``:
-    ``bool[n]``, the states of fixed value 1; ``maximize``: max or min.
+    ``bool[n]``, the states of fixed value 1; ``maximize``: max or min;
+    ``layout``: ``"layers"`` or ``"groups"`` to force one (default: chosen as
+    described in the module docstring; one choice per state is always ``single``).
     """
 
-    def __init__(self, S, act: np.ndarray, one: np.ndarray, maximize: bool):
+    def __init__(self, S, act: np.ndarray, one: np.ndarray, maximize: bool,
+                 layout: str | None = None):
         act = np.asarray(act, np.int64)
         na = len(act)
         counts = (S.rg[act + 1] - S.rg[act]).astype(np.int64)
@@ -66,10 +69,12 @@ class StepKernel:
         self.counts = counts
         self.maximize = bool(maximize)
         self.rg_act = S.rg[act]
+        if layout not in (None, "layers", "groups"):
+            raise ValueError(f"layout: got {layout!r}, expected 'layers' or 'groups'")
         if k == 1:
             self.kind = "single"
             pos_choice = self.rg_act.copy()
-        elif k * na <= total + total // 4:
+        elif layout == "layers" or (layout is None and k * na <= total + total // 4):
             self.kind = "layers"
             local = np.minimum(np.arange(k)[:, None], counts[None, :] - 1)
             pos_choice = (self.rg_act[None, :] + local).ravel()

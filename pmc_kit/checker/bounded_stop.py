@@ -65,7 +65,7 @@ EXTENDED = U_LONG < U_DOUBLE / 2
 #: absolute allowance for the rounding of a sound solver's bounds
 SOLVER_SLACK = 16 * U_DOUBLE
 
-#: the first check after this many steps, then at every doubling
+#: the first check after this many steps, then after every half as many more again
 FIRST_CHECK = 256
 #: a V-gap test every this many steps once V is known
 VGAP_EVERY = 32
@@ -223,13 +223,12 @@ class EarlyStop:
         out = None
         ratio_now = False
         if done >= self.checkpoint:
-            self.checkpoint = 2 * done
-            worth = remaining >= max(64, done // 2)
-            if worth and self.tail is not None and self.V is None and remaining >= done:
+            self.checkpoint = done + done // 2
+            if self.tail is not None and self.V is None and remaining >= done:
                 self._compute_tail(act)
                 if self.V is not None:
                     self.next_vgap = done
-            if worth and self.ratio and not self.stretch:
+            if remaining >= 2 * STRETCH_TESTS[-1] and self.ratio and not self.stretch:
                 ratio_now = True
                 self.stretch = [done + s for s in STRETCH_TESTS]
         if self.next_vgap is not None and done >= self.next_vgap:
