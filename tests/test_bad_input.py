@@ -10,6 +10,7 @@ line is a folder the run cannot write to.  Runs are in-process (click's CliRunne
 
 from __future__ import annotations
 
+import json
 import os
 from pathlib import Path
 
@@ -53,9 +54,26 @@ def toml(*extra: str, drop: tuple[str, ...] = (), **over: str) -> str:
 BASE = {"m.prism": MDP, "d.prism": DTMC, "t.ltl": "F a\nG !b\n", "c.toml": toml(),
         "p.props": 'Pmax=? [ F "b" ]\n'}
 
+STEPS = [{"index": 0, "decisions": [[0, "go"]]}, {"index": 1, "decisions": [[0, "go"]]},
+         {"index": 2, "decisions": [[0, "stay"]]}]
+
+
+def steps(states=STEPS, bound=3, model=None) -> str:
+    """A step-dependent scheduler file for ``MDP`` (3 states, 5 choices)."""
+    return json.dumps({"format": "pmc_kit-scheduler", "version": 2, "property": "",
+                       "memory": {"kind": "steps", "bound": bound},
+                       "model": model or {"states": 3, "choices": 5}, "states": states})
+
+
+def step0(*decisions) -> str:
+    """``steps()`` with the decisions of state 0 replaced."""
+    return steps([{"index": 0, "decisions": list(decisions)}] + STEPS[1:])
+
+
 BAD_UTF8 = b"mdp\nmodule m\n  x : [0..1] init 0; // caf\xe9\n  [] true -> true;\nendmodule\n"
 LEARN = ["learn", "m.prism", "F b", "--method", "qlearning", "--steps", "10"]
 EXP = ["experiment", "c.toml", "-o", "out"]
+VSTEP = ["verify", "m.prism", 'Pmax=? [ F<=3 "b" ]', "s.json"]
 
 ROWS = [
     # -- ltl -------------------------------------------------------------------------------
@@ -199,6 +217,57 @@ ROWS = [
      {"pol.json": "{}"}, "has no reward structure 'r'", "m.prism"),
     ("verify-policy-csv", ["verify", "m.prism", "F b", "pol.csv"],
      {"pol.csv": "index,dra,action\n0,zero,go\n"}, "\"dra\" must be an integer", "pol.csv: line 2"),
+    # -- verify: step-dependent schedulers ----------------------------------------------------
+    ("verify-steps-missing-state", VSTEP, {"s.json": steps(STEPS[:2])},
+     "state (x=2) (index 2) has no decisions; every state needs one from step 0", "s.json: "),
+    ("verify-steps-no-decisions", VSTEP,
+     {"s.json": steps([STEPS[0], {"index": 1, "decisions": []}, STEPS[2]])},
+     "\"decisions\" must be a non-empty list", "s.json: states[1]"),
+    ("verify-steps-first-not-zero", VSTEP, {"s.json": step0([2, "go"])},
+     "the decisions of state (x=0) must start at step 0 (the first is from step 2)",
+     "s.json: states[0], decision 1"),
+    ("verify-steps-out-of-order", VSTEP, {"s.json": step0([0, "go"], [5, "stay"], [3, "go"])},
+     "from_step 3 of state (x=0) is not after 5 (the decisions must be in increasing "
+     "from_step)", "s.json: states[0], decision 3"),
+    ("verify-steps-same-step", VSTEP, {"s.json": step0([0, "go"], [0, "stay"])},
+     "from_step 0 of state (x=0) is not after 0", "s.json: states[0], decision 2"),
+    ("verify-steps-negative-step", VSTEP, {"s.json": step0([0, "go"], [-1, "go"])},
+     "from_step must be a non-negative integer", "s.json: states[0], decision 2"),
+    ("verify-steps-unknown-action", VSTEP, {"s.json": step0([0, "jump"])},
+     "unknown action 'jump' (state (x=0) has: 'go', 'stay')", "s.json: states[0], decision 1"),
+    ("verify-steps-choice-range", VSTEP, {"s.json": step0([0, 7])},
+     "choice 7 out of range (state (x=0) has 2 choices)", "s.json: states[0], decision 1"),
+    ("verify-steps-bad-decision", VSTEP, {"s.json": step0([0])},
+     "a decision is [from_step, action], got [0]", "s.json: states[0]"),
+    ("verify-steps-duplicate-state", VSTEP, {"s.json": steps(STEPS + [STEPS[0]])},
+     "state index 0 is already given in states[0]", "s.json: states[3]"),
+    ("verify-steps-index-range", VSTEP,
+     {"s.json": steps(STEPS + [{"index": 7, "decisions": [[0, "go"]]}])},
+     "state index 7 is out of range for this model (3 states)", "s.json: states[3]"),
+    ("verify-steps-row-type", VSTEP, {"s.json": steps(STEPS + [[0, "go"]])},
+     "must be an object with \"index\" and \"decisions\"", "s.json: states[3]"),
+    ("verify-steps-bound", VSTEP, {"s.json": steps(bound="lots")},
+     "\"bound\" must be a non-negative integer, got 'lots'", "s.json: \"memory\""),
+    ("verify-steps-model", VSTEP, {"s.json": steps(model={"states": 4, "choices": 5})},
+     "the scheduler was made for a model with 4 states", "s.json: "),
+    ("verify-steps-ltl", ["verify", "m.prism", "F b", "s.json"], {"s.json": steps()},
+     "a step-dependent scheduler (made for 3 steps) is verified against a step-bounded "
+     "PRISM property", "s.json: "),
+    ("verify-steps-horizon", VSTEP + ["--horizon", "2"], {"s.json": steps()},
+     "--horizon does not apply to a step-dependent scheduler", "(s.json)"),
+    ("verify-steps-csv-order", VSTEP[:3] + ["s.csv"],
+     {"s.csv": "index,x,from_step,action,choice\n0,0,0,go,0\n0,0,4,stay,1\n0,0,2,go,0\n"
+               "1,1,0,go,0\n2,2,0,stay,0\n"},
+     "from_step 2 of state (x=0) is not after 4", "s.csv: line 4"),
+    ("verify-steps-csv-column", VSTEP[:3] + ["s.csv"],
+     {"s.csv": "# memory: steps\nindex,x,action\n0,0,go\n"},
+     "the header has no column 'from_step'", "s.csv: line 2"),
+    ("verify-steps-csv-step", VSTEP[:3] + ["s.csv"],
+     {"s.csv": "index,x,from_step,action,choice\n0,0,zero,go,0\n"},
+     "from_step 'zero' is not an integer", "s.csv: line 2"),
+    ("verify-steps-csv-bound", VSTEP[:3] + ["s.csv"],
+     {"s.csv": "# bound: -2\nindex,x,from_step,action,choice\n0,0,0,go,0\n"},
+     "the bound must be a non-negative integer, got '-2'", "s.csv: line 1"),
     # -- plan ---------------------------------------------------------------------------------
     ("plan-beta-negative", ["plan", "m.prism", "F b", "--beta", "-1"], {},
      "not in the range x>=0", "'--beta'"),

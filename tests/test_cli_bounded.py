@@ -75,7 +75,9 @@ def test_step_scheduler_file(tmp_path):
     assert v.value == pytest.approx(value, abs=1e-12)
     g = tmp_path / "s.csv"
     assert run("check", "models/grid10.prism", prop, "--scheduler", str(g)).exit_code == 0
-    assert g.read_text().splitlines()[0] == "index,x,y,from_step,action,choice"
+    assert g.read_text().splitlines()[:5] == ["# pmc_kit-scheduler version 2", "# memory: steps",
+                                             "# bound: 40", f"# property: {prop}",
+                                             "index,x,y,from_step,action,choice"]
 
 
 @pytest.mark.skipif(not have_stormpy(), reason="stormpy is not installed")

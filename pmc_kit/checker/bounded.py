@@ -140,7 +140,8 @@ def check_bounded(model, prop, *, maximize: bool = True,
     """``Pmax``/``Pmin`` (DTMC: the probability) of a step-bounded path.
 
     ``prop`` is a :class:`~pmc_kit.prism.steps.StepBounded` or a
-    :class:`~pmc_kit.prism.PropertySpec` with one; ``labels`` are masks of its
+    :class:`~pmc_kit.prism.PropertySpec` with one (or with an unbounded ``F``, ``G``
+    or ``U`` on state formulas, the window ``[0, inf)``); ``labels`` are masks of its
     propositions (from :func:`~pmc_kit.prism.property_labels`; the model's labels
     otherwise).  ``method``/``precision`` are those of the unbounded solver (used
     when the window is unbounded above, and for the early stop's unbounded value,

@@ -23,7 +23,7 @@ from .reach import SOUND_METHODS, reach_prob
 from .step_scheduler import StepScheduler
 
 __all__ = ["Phase", "Recorder", "run_phase", "phases_of", "tail_values", "operand_masks",
-           "bounded_of", "state_formula_mask", "early_stop_for"]
+           "bounded_of", "step_bounded_of", "state_formula_mask", "early_stop_for"]
 
 
 def state_formula_mask(formula, masks: Mapping[str, np.ndarray], n: int) -> np.ndarray:
@@ -70,11 +70,30 @@ def state_formula_mask(formula, masks: Mapping[str, np.ndarray], n: int) -> np.n
     return out[formula]
 
 
+def step_bounded_of(prop):
+    """The :class:`~pmc_kit.prism.steps.StepBounded` of ``prop``: itself, a
+    PropertySpec's bounded path, or a PropertySpec's unbounded ``F``/``G``/``U`` on
+    state formulas (possibly negated) as the window ``[0, inf)``; else None."""
+    if hasattr(prop, "lo") and hasattr(prop, "op"):
+        return prop
+    bp = getattr(prop, "bounded", None)
+    if bp is not None:
+        return bp
+    from ..ltl import TRUE
+    from ..prism.steps import StepBounded
+    f, negated = getattr(prop, "path", None), False
+    while f is not None and f.op == "!" and not f.is_boolean():
+        f, negated = f.children[0], not negated
+    if f is None or f.op not in ("F", "G", "U") or not all(c.is_boolean() for c in f.children):
+        return None
+    left = f.children[0] if f.op == "U" else TRUE
+    return StepBounded(f.op, 0, None, f.children[-1], left, negated)
+
+
 def bounded_of(prop):
-    """The :class:`~pmc_kit.prism.steps.StepBounded` of ``prop`` (itself, or a
-    PropertySpec's)."""
-    bp = getattr(prop, "bounded", prop)
-    if bp is None or not hasattr(bp, "lo"):
+    """:func:`step_bounded_of`, or a :class:`~pmc_kit.errors.ModelError`."""
+    bp = step_bounded_of(prop)
+    if bp is None:
         raise ModelError("not a step-bounded property (a single bounded F, G or U on state "
                          "formulas)")
     return bp

@@ -25,9 +25,11 @@ an action is its name when the name is unique among the state's choices, else
 the index of the choice within the state (an ``int``).  ``state`` gives the
 variable values for a reader's convenience (``index`` is authoritative).
 
-CSV (a file name ending in ``.csv``): one row per switch point with the columns
-``index``, the model's variables, ``from_step``, ``action`` and ``choice`` (the
-index of the choice within the state); the bound is not stored.
+CSV (a file name ending in ``.csv``): ``#`` lines ``# pmc_kit-scheduler version 2``,
+``# memory: steps``, ``# bound: 100`` and ``# property: ...``, then one row per switch
+point with the columns ``index``, the model's variables, ``from_step``, ``action``
+and ``choice`` (the index of the choice within the state).  Without a ``# bound:``
+line the bound read is the last switch step.
 """
 
 from __future__ import annotations
@@ -41,8 +43,8 @@ import numpy as np
 
 from ..errors import ModelError, PolicyError
 
-__all__ = ["StepScheduler", "write_step_scheduler", "read_step_scheduler", "is_step_scheduler_file",
-           "SCHEDULER_FORMAT", "STEP_SCHEDULER_VERSION"]
+__all__ = ["StepScheduler", "write_step_scheduler", "read_step_scheduler",
+           "is_step_scheduler_file", "SCHEDULER_FORMAT", "STEP_SCHEDULER_VERSION"]
 
 SCHEDULER_FORMAT = "pmc_kit-scheduler"
 STEP_SCHEDULER_VERSION = 2
@@ -156,6 +158,9 @@ def write_step_scheduler(path: str, model, sched: StepScheduler, *, property_tex
     if fmt == "csv":
         buf = io.StringIO()
         var = list(model.variables) if model.valuations is not None and model.variables else []
+        one_line = " ".join(str(property_text).split())
+        buf.write(f"# {SCHEDULER_FORMAT} version {STEP_SCHEDULER_VERSION}\n# memory: steps\n"
+                  f"# bound: {sched.bound}\n# property: {one_line}\n")
         w = csv.writer(buf, lineterminator="\n")
         w.writerow(["index"] + var + ["from_step", "action", "choice"])
         vals = model.valuations.tolist() if var else None
@@ -206,8 +211,8 @@ def _resolve(model, path: str, s: int, action, where: str) -> int:
 
 def is_step_scheduler_file(path: str) -> bool:
     """Whether ``path`` holds a step-dependent scheduler (JSON with ``"memory":
-    {"kind": "steps"}``, or CSV with a ``from_step`` column); unreadable or
-    malformed files are not (their reader reports them)."""
+    {"kind": "steps"}``, or CSV with a ``# memory: steps`` line or a ``from_step``
+    column); unreadable or malformed files are not (their reader reports them)."""
     from .._io import read_text
     from ..errors import PmcKitError
     try:
@@ -215,7 +220,11 @@ def is_step_scheduler_file(path: str) -> bool:
     except PmcKitError:
         return False
     if str(path).endswith(".csv"):
-        header = next((ln for ln in text.splitlines() if ln and not ln.startswith("#")), "")
+        lines = text.splitlines()
+        if any(ln.startswith("#") and ln[1:].strip().replace(" ", "") == "memory:steps"
+               for ln in lines):
+            return True
+        header = next((ln for ln in lines if ln and not ln.startswith("#")), "")
         return "from_step" in [c.strip() for c in header.split(",")]
     try:
         doc = json.loads(text)
@@ -223,6 +232,13 @@ def is_step_scheduler_file(path: str) -> bool:
         return False
     mem = doc.get("memory") if isinstance(doc, dict) else None
     return isinstance(mem, dict) and mem.get("kind") == "steps"
+
+
+def _as_int(text: str):
+    try:
+        return int(text)
+    except ValueError:
+        return None
 
 
 def _int(v) -> int | None:
@@ -279,14 +295,25 @@ def read_step_scheduler(path: str, model) -> StepScheduler:
 
     bound = 0
     if str(path).endswith(".csv"):
-        rd = csv.DictReader(io.StringIO(text))
+        lines = text.splitlines()
+        head = 0
+        given_bound = None
+        while head < len(lines) and lines[head].startswith("#"):
+            key, _, val = lines[head][1:].strip().partition(":")
+            if key.strip() == "bound":
+                given_bound = _int(_as_int(val.strip()))
+                if given_bound is None or given_bound < 0:
+                    fail(f"line {head + 1}: the bound must be a non-negative integer, got "
+                         f"{val.strip()!r}")
+            head += 1
+        rd = csv.DictReader(io.StringIO("\n".join(lines[head:])))
         cols = rd.fieldnames or []
         missing = [c for c in ("index", "from_step") if c not in cols]
         if missing or not ({"action", "choice"} & set(cols)):
             need = missing or ["action"]
-            fail(f"line 1: the header has no column {', '.join(repr(c) for c in need)} "
-                 f"(expected index, from_step, action, choice)")
-        for k, r in enumerate(rd, start=2):
+            fail(f"line {head + 1}: the header has no column "
+                 f"{', '.join(repr(c) for c in need)} (expected index, from_step, action, choice)")
+        for k, r in enumerate(rd, start=head + 2):
             where = f"line {k}"
             s = index(r.get("index"), where)
             try:
@@ -302,6 +329,8 @@ def read_step_scheduler(path: str, model) -> StepScheduler:
                 fail(f"{where}: no action")
             add(s, t, act, where)
             bound = max(bound, t)
+        if given_bound is not None:
+            bound = given_bound
     else:
         try:
             doc = json.loads(text)

@@ -25,29 +25,11 @@ import numpy as np
 
 from ..errors import PolicyError
 from .bounded import check_bounded, verify_step_scheduler
+from .bounded_phase import step_bounded_of
 from .reach import DEFAULT_PRECISION
 from .step_scheduler import read_step_scheduler
 
-__all__ = ["StepPolicyResult", "verify_step_policy", "as_step_bounded"]
-
-
-def as_step_bounded(spec):
-    """The :class:`~pmc_kit.prism.steps.StepBounded` of a property: its bounded path,
-    or an unbounded ``F``/``G``/``U`` on state formulas (window ``[0, inf)``), else
-    None."""
-    if spec is None:
-        return None
-    if getattr(spec, "bounded", None) is not None:
-        return spec.bounded
-    from ..ltl import TRUE
-    from ..prism.steps import StepBounded
-    f, negated = getattr(spec, "path", None), False
-    while f is not None and f.op == "!" and not f.is_boolean():
-        f, negated = f.children[0], not negated
-    if f is None or f.op not in ("F", "G", "U") or not all(c.is_boolean() for c in f.children):
-        return None
-    left = f.children[0] if f.op == "U" else TRUE
-    return StepBounded(f.op, 0, None, f.children[-1], left, negated)
+__all__ = ["StepPolicyResult", "verify_step_policy"]
 
 
 @dataclass(frozen=True)
@@ -102,7 +84,7 @@ def verify_step_policy(model, spec, path: str, *, formula: str = "",
     property's direction) or ``Pmin``.  Raises :class:`~pmc_kit.errors.PolicyError`
     for a formula that is not step-bounded (or a simple unbounded path) and for a
     malformed file."""
-    bp = as_step_bounded(spec)
+    bp = step_bounded_of(spec) if spec is not None else None
     sched = read_step_scheduler(path, model)
     if bp is None:
         what = f"{formula!r} is" if formula else "the formula is"
@@ -120,7 +102,7 @@ def verify_step_policy(model, spec, path: str, *, formula: str = "",
                       precision=precision)
     note = None
     last = int(sched.switch_steps()[-1])
-    if bp.hi is None or bp.horizon > sched.bound:
+    if bp.hi is None or bp.horizon > max(sched.bound, last + 1):
         upto = "every step" if bp.hi is None else f"{bp.horizon} steps"
         note = (f"the scheduler was made for {sched.bound} steps and the property constrains "
                 f"{upto}: from step {last} on it keeps its last decisions")
