@@ -103,6 +103,7 @@ class StepKernel:
         #: the smallest positive transition probability of the step
         self.min_prob = float(data.min()) if data.size else 1.0
         self._red = np.maximum if self.maximize else np.minimum
+        self._reduce = self._red.reduce
         self._ar = None
 
     # ------------------------------------------------------------ the step
@@ -130,10 +131,10 @@ class StepKernel:
 
     def reduce(self, q: np.ndarray, out: np.ndarray) -> None:
         """The optimum over each state's choices of the choice values ``q`` into ``out``."""
-        if self.kind == "single":
+        if self.kind == "layers":
+            self._reduce(q.reshape((self.k, self.na) + q.shape[1:]), axis=0, out=out)
+        elif self.kind == "single":
             np.copyto(out, q)
-        elif self.kind == "layers":
-            self._red.reduce(q.reshape((self.k, self.na) + q.shape[1:]), axis=0, out=out)
         else:
             self._red.reduceat(q, self.offs, axis=0, out=out)
 

@@ -243,17 +243,23 @@ def run_phase(S, x: np.ndarray, ph: Phase, maximize: bool, rec: Recorder | None,
     total = rnd.total if rnd is not None else 0.0
     matrix = K.matrix_for(dtype)
     q = K.first(x[:, 0] if ncol == 1 else x)
-    y, y_new = None, K.buffer(ncol, dtype)
-    spare = K.buffer(ncol, dtype)
+    reduce = K.reduce
+    never = ph.steps + 1
+    stop_at = stop.next_at if stop is not None else never
+    # two buffers (and views of their iterate rows), alternating; y: the previous iterate
+    a = K.buffer(ncol, dtype)
+    b = K.buffer(ncol, dtype)
+    y, y_new, v_new = None, a, a[:na]
+    spare, v_spare = b, b[:na]
     done, remaining, t = 0, ph.steps, ph.top - 1
     saved, saved_at, power = None, 0, 1
     loc = None
     bounds = None
     while True:
-        K.reduce(q, y_new[:na])
+        reduce(q, v_new)
         total += gam
         if rec is not None:
-            loc = _record(rec, K, t, q, y_new[:na], rec_col, loc)
+            loc = _record(rec, K, t, q, v_new, rec_col, loc)
         done += 1
         remaining -= 1
         if remaining == 0:
@@ -268,9 +274,10 @@ def run_phase(S, x: np.ndarray, ph: Phase, maximize: bool, rec: Recorder | None,
                     break
             elif done == power:
                 saved, saved_at, power = y_new.tobytes(), done, 2 * power
-        if stop is not None and done >= stop.next_at and y is not None:
-            r = stop.visit(done, remaining, act, y[:na], y_new[:na], total - gam, total, gam,
+        if done >= stop_at and y is not None:
+            r = stop.visit(done, remaining, act, v_spare, v_new, total - gam, total, gam,
                            u, K.min_prob, *cols)
+            stop_at = stop.next_at
             if r is not None and r[0] == "stop":
                 bounds = r[1], r[2]
                 break
@@ -280,23 +287,22 @@ def run_phase(S, x: np.ndarray, ph: Phase, maximize: bool, rec: Recorder | None,
                 dtype, u = (np.longdouble, U_LONG) if r[1] else (np.float64, U_DOUBLE)
                 gam = gamma(K.terms, u)
                 matrix = K.matrix_for(dtype)
-                nb = K.buffer(ncol, dtype)
-                nb[:na] = y_new[:na]
-                y_new, spare = nb, K.buffer(ncol, dtype)
+                a = K.buffer(ncol, dtype)
+                a[:na] = v_new
+                b = K.buffer(ncol, dtype)
+                y_new, v_new, spare, v_spare = a, a[:na], b, b[:na]
                 y = None
                 saved, cycles = None, False
-        if y is None:
-            y, y_new = y_new, spare
-        else:
-            y, y_new = y_new, y
+        # swap: the new iterate becomes the previous one (v_spare: its rows)
+        y, y_new, spare = y_new, spare, y_new
+        v_new, v_spare = v_spare, v_new
         t -= 1
         q = matrix @ y
     out = fixed
     if bounds is None:
-        if y_new.dtype != np.float64:
+        if v_new.dtype != np.float64:
             total += U_DOUBLE
-        out[act] = y_new[:na].astype(np.float64) if ncol > 1 else \
-            y_new[:na].astype(np.float64)[:, None]
+        out[act] = v_new.astype(np.float64) if ncol > 1 else v_new.astype(np.float64)[:, None]
         if rnd is not None:
             rnd.total = total
         return out, done, False

@@ -34,10 +34,13 @@ non-negative sums; the optimum is exact), and as ``T`` is monotone with
 ``T(c y) <= c T(y)`` for ``c >= 1`` (``b >= 0``), the errors of ``j`` steps stay
 within the relative factor ``(1 + gamma)^j``: the exact iterate lies in
 ``[x~ (1 - G), x~ / (1 - G)]`` with ``G = sum gamma / (1 - sum gamma)``
-(:class:`Rounding`; products below the smallest normal number are excluded by a
-check).  The bounds returned here include that factor, the ratio test bounds the
-exact ``T v`` by ``fl(T v) / (1 -+ gamma)``, and a solver's bound on ``V`` is
-widened by :data:`SOLVER_SLACK` (its own rounding, "a few ulps").  So the bounds
+(:class:`Rounding`), up to an absolute error below :data:`UNDERFLOW_SLACK` from
+products below the smallest normal number (the ratio test checks that its own step
+has none).  The bounds returned here include that factor and that slack, the ratio
+test bounds the exact ``T v`` by ``fl(T v) / (1 -+ gamma)``, and a solver's bound on
+``V`` is widened by :data:`SOLVER_SLACK` (its own rounding, "a few ulps"); they
+are clipped to ``[0, 1]`` (a model whose rows sum to a few ulps above 1 may
+have exact iterates a few ulps above 1, which are no probabilities).  So the bounds
 contain the exact value of the property for the model's probabilities as
 floating-point numbers; the full iteration, in contrast, is exact only up to its
 rounding (about ``k`` ulps after ``k`` steps in the worst case).
@@ -64,6 +67,9 @@ U_LONG = float(np.finfo(np.longdouble).eps) / 2
 EXTENDED = U_LONG < U_DOUBLE / 2
 #: absolute allowance for the rounding of a sound solver's bounds
 SOLVER_SLACK = 16 * U_DOUBLE
+#: absolute allowance for products below the smallest normal number (each such
+#: rounding is below 1e-323; this covers more than 1e20 of them)
+UNDERFLOW_SLACK = 1e-300
 
 #: the first check after this many steps, then after every half as many more again
 FIRST_CHECK = 256
@@ -109,8 +115,8 @@ def vgap_bounds(mode: str, w: np.ndarray, total: float, v_lo: np.ndarray, v_hi: 
     every later iterate is within ``d`` of ``V`` at every state.  None if the
     bounds contradict each other (a sign of a wrong bound on ``V``)."""
     g = Rounding.factor(total)
-    w_lo = _down(w * (1 - g)) * (1 - 4 * U_DOUBLE)
-    w_hi = np.minimum(1.0, _up(w / (1 - g)) * (1 + 4 * U_DOUBLE))
+    w_lo = np.maximum(0.0, _down(w * (1 - g)) * (1 - 4 * U_DOUBLE) - UNDERFLOW_SLACK)
+    w_hi = np.minimum(1.0, _up(w / (1 - g)) * (1 + 4 * U_DOUBLE) + UNDERFLOW_SLACK)
     v_lo = np.maximum(0.0, v_lo - SOLVER_SLACK)
     v_hi = np.minimum(1.0, v_hi + SOLVER_SLACK)
     if mode == "up":
@@ -146,7 +152,7 @@ def ratio_bounds(v: np.ndarray, w: np.ndarray, total_v: float, gam: float, u: fl
     pos = v > 0
     if not pos.any():
         z = np.zeros(len(v))
-        return z, z.copy(), 0.0
+        return z, z + UNDERFLOW_SLACK, 0.0
     vp = v[pos]
     if float(vp.min()) * min_prob < float(np.finfo(v.dtype).tiny) * 2.0 ** 64:
         return None, None, None
@@ -167,7 +173,8 @@ def ratio_bounds(v: np.ndarray, w: np.ndarray, total_v: float, gam: float, u: fl
         hi = _pow(r_hi, exponent, u, False) * cap
         if monotone_down:
             hi = np.minimum(hi, cap)
-    return _down(lo), np.minimum(1.0, _up(hi)), scatter
+    return (np.maximum(0.0, _down(lo) - UNDERFLOW_SLACK),
+            np.minimum(1.0, _up(hi) + UNDERFLOW_SLACK), scatter)
 
 
 class EarlyStop:

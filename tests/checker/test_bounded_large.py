@@ -180,15 +180,24 @@ def test_bounds_are_sound_for_a_random_large_mdp():
                          col.ravel(), w.ravel(), np.tile(np.arange(k_ch), n),
                          ("a0", "a1", "a2"), {"goal": rng.random(n) < 0.002}, [0],
                          validate=False)
-    prop = StepBounded("F", 0, 3000, Ap("goal"))
-    for maximize in (True, False):
-        r = check_bounded(m, prop, maximize=maximize, scheduler=True)
-        full = check_bounded(m, prop, maximize=maximize, early_stop=False)
-        slack = 3000 * 8 * 2.0 ** -53
-        assert r.lower - slack <= full.value <= r.upper + slack
-        assert np.all(np.abs(r.values - full.values) <= 2e-10 + slack)
-        v = verify_step_scheduler(m, prop, r.scheduler, early_stop=False)
-        assert (v.value >= r.lower - slack) if maximize else (v.value <= r.upper + slack)
+    goal = Ap("goal")
+    stops = set()
+    for prop in (StepBounded("F", 0, 3000, goal), StepBounded("G", 0, 3000, Not(goal)),
+                 StepBounded("U", 3000, None, goal, Not(goal)),
+                 StepBounded("F", 2000, 3000, goal)):
+        for maximize in (True, False):
+            r = check_bounded(m, prop, maximize=maximize, scheduler=True)
+            stops |= set(r.stopped.items())
+            full = check_bounded(m, prop, maximize=maximize, early_stop=False)
+            slack = 3000 * 8 * 2.0 ** -53
+            assert r.lower - slack <= full.value <= r.upper + slack, (prop, maximize)
+            assert np.all(np.abs(r.values - full.values) <= 2e-10 + slack)
+            # the scheduler achieves the bound (the one of V where V is the bound)
+            v = verify_step_scheduler(m, prop, r.scheduler, early_stop=False)
+            assert (v.value >= r.lower - slack) if maximize else (v.value <= r.upper + slack)
+            assert np.all(v.values >= r.values - 2e-10 - slack) if maximize else \
+                np.all(v.values <= r.values + 2e-10 + slack)
+    assert stops == {("window", "vgap"), ("window", "ratio"), ("prefix", "ratio")}
 
 
 @storm
