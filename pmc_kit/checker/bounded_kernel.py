@@ -147,14 +147,17 @@ class StepKernel:
             return local * self.na + np.arange(self.na, dtype=np.int64)
         return self.offs + local
 
-    def first_optimal(self, q0: np.ndarray, best: np.ndarray) -> np.ndarray:
-        """Per state, the row position of its first choice whose value is ``best``."""
+    def first_optimal(self, q0: np.ndarray, best: np.ndarray,
+                      states: np.ndarray | None = None) -> np.ndarray:
+        """Per state (of ``states``, indices into ``act``; default all), the row
+        position of its first choice whose value is ``best`` (of all states)."""
+        idx = np.arange(self.na, dtype=np.int64) if states is None else states
         if self.kind == "single":
-            return np.arange(self.na, dtype=np.int64)
+            return idx
         if self.kind == "layers":
-            eq = q0.reshape(self.k, self.na) == best
-            return np.argmax(eq, axis=0) * self.na + np.arange(self.na, dtype=np.int64)
+            eq = q0.reshape(self.k, self.na)[:, idx] == best[idx]
+            return np.argmax(eq, axis=0) * self.na + idx
         if self._ar is None:
             self._ar = np.arange(len(q0), dtype=np.int64)
         hit = q0 == np.repeat(best, self.counts)
-        return np.minimum.reduceat(np.where(hit, self._ar, _BIG), self.offs)
+        return np.minimum.reduceat(np.where(hit, self._ar, _BIG), self.offs)[idx]

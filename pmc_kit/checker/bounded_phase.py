@@ -188,9 +188,10 @@ class Recorder:
         unset = cur < 0
         cur[unset] = S.rg[:-1][unset]
         n = S.n
-        ts = self.t + [np.zeros(n, np.int64)]
-        ss = self.s + [np.arange(n, dtype=np.int64)]
-        cs = self.c + [cur]
+        # in time order: the decisions from step 0, then the switches (recorded backwards)
+        ts = [np.zeros(n, np.int64)] + self.t[::-1]
+        ss = [np.arange(n, dtype=np.int64)] + self.s[::-1]
+        cs = [cur] + self.c[::-1]
         return StepScheduler.from_events(n, np.concatenate(ts), np.concatenate(ss),
                                          np.concatenate(cs), bound)
 
@@ -214,9 +215,11 @@ def _record(rec: Recorder, K: StepKernel, t: int, q, best, col: int, loc):
         keep = q0[loc] == b
     if keep.all():
         return loc
-    new = np.where(keep, loc, K.first_optimal(q0, b))
-    rec.update(t, K.act, K.pos_choice[new])
-    return new
+    idx = np.flatnonzero(~keep)
+    new = K.first_optimal(q0, b, idx)
+    rec.update(t, K.act[idx], K.pos_choice[new])
+    loc[idx] = new
+    return loc
 
 
 def run_phase(S, x: np.ndarray, ph: Phase, maximize: bool, rec: Recorder | None,

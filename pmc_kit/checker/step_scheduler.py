@@ -92,7 +92,10 @@ class StepScheduler:
         steps = np.asarray(steps, np.int64)
         states = np.asarray(states, np.int64)
         choices = np.asarray(choices, np.int64)
-        order = np.lexsort((steps, states))
+        if len(steps) and np.all(steps[1:] >= steps[:-1]):  # in time order already
+            order = np.argsort(states, kind="stable")
+        else:
+            order = np.lexsort((steps, states))
         steps, states, choices = steps[order], states[order], choices[order]
         ptr = np.zeros(n + 1, np.int64)
         np.cumsum(np.bincount(states, minlength=n), out=ptr[1:])

@@ -132,15 +132,13 @@ def test_slow_leak_against_a_closed_form(k):
     # a DTMC on two states that leaks to "bad" slowly and mixes: P(G<=k !bad) is the
     # first entry of M^k 1 (M: the chain on the two good states), to 50 digits
     getcontext().prec = 60
-    a, b, c, d = (Decimal(x) for x in ("0.7", "0.2999999", "0.4", "0.59999995"))
     m = SparseMDP.from_dict({0: {0: 0.7, 1: 0.2999999, 2: 1 - 0.7 - 0.2999999},
                              1: {0: 0.4, 1: 0.59999995, 2: 1 - 0.4 - 0.59999995},
                              2: {2: 1.0}}, labels={"bad": [2]}, kind="dtmc")
     # the exact probabilities are the doubles stored in the model
     P = m.prob
     M = [[Decimal(float(x)) for x in row] for row in ([P[0], P[1]], [P[3], P[4]])]
-    assert float(M[0][0]) == float(a) and abs(M[1][1] - d) < Decimal("1e-15")
-    del b, c
+    assert M[0][0] == Decimal(0.7) and M[1][1] == Decimal(0.59999995)
     exact = _decimal_power(M, [Decimal(1), Decimal(1)], k)[0]
     r = check_bounded(m, StepBounded("G", 0, k, Not(Ap("bad"))))
     assert r.stopped == {"window": "ratio"} and r.bound <= 1e-10
