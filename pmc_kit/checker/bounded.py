@@ -278,8 +278,9 @@ def verify_step_scheduler(model, prop, scheduler: StepScheduler, *,
         if sub.name == "prefix":
             return EarlyStop("free", precision, structural=False)
 
-        def tail():
-            return tail_values(chain, bp.op, left, right, True, sound, precision / 4, False)
+        def tail(max_iterations: int):
+            return tail_values(chain, bp.op, left, right, True, sound, precision / 4, False,
+                               max_iterations)
         return EarlyStop("down" if bp.op == "G" else "up", precision, tail, structural=False,
                          ratio=bp.op == "G")
 

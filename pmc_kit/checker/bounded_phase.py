@@ -132,18 +132,19 @@ def phases_of(n: int, bp, left: np.ndarray, right: np.ndarray) -> tuple[list[Pha
     return out, right
 
 
-def tail_values(model, op, left, right, maximize, method, precision, scheduler):
+def tail_values(model, op, left, right, maximize, method, precision, scheduler,
+                max_iterations: int = 1_000_000):
     """Per-state (value, lower, upper) of the unbounded ``left U right`` (``G right``),
     and its scheduler (or None)."""
     if model.kind == "dtmc" and method == "policy":
         method = "linear"
+    kw = {"method": method, "precision": precision, "scheduler": scheduler,
+          "max_iterations": max_iterations}
     if op == "G":
-        r = reach_prob(model, ~right, maximize=not maximize, method=method,
-                       precision=precision, scheduler=scheduler)
+        r = reach_prob(model, ~right, maximize=not maximize, **kw)
         cols = np.stack([1.0 - r.values, 1.0 - r.upper, 1.0 - r.lower], axis=1)
     else:
-        r = reach_prob(model, right, left, maximize=maximize, method=method,
-                       precision=precision, scheduler=scheduler)
+        r = reach_prob(model, right, left, maximize=maximize, **kw)
         cols = np.stack([r.values, r.lower, r.upper], axis=1)
     return np.clip(cols, 0.0, 1.0), r.scheduler
 
@@ -152,15 +153,17 @@ def early_stop_for(ph: Phase, model, bp, left, right, maximize: bool, method: st
                    precision: float, scheduler: bool, structural: bool = True) -> EarlyStop:
     """The early stop of a phase of ``bp``: the V-gap test of a window computes ``V``
     with a sound method (``method`` if it is one) at a quarter of ``precision``,
-    with its scheduler when that is the one the stopped phase keeps."""
+    with its scheduler when that is the one the stopped phase keeps, and gives up
+    when the solver needs more iterations than :class:`EarlyStop` allows."""
     if ph.name == "prefix":
         return EarlyStop("free", precision, structural=structural)
     kind = "down" if bp.op == "G" else "up"
     sound = method if method in SOUND_METHODS else "topological"
     keep_v = scheduler and (maximize == (kind == "down"))
 
-    def tail():
-        return tail_values(model, bp.op, left, right, maximize, sound, precision / 4, keep_v)
+    def tail(max_iterations: int):
+        return tail_values(model, bp.op, left, right, maximize, sound, precision / 4, keep_v,
+                           max_iterations)
     return EarlyStop(kind, precision, tail, structural=structural)
 
 

@@ -75,6 +75,9 @@ UNDERFLOW_SLACK = 1e-300
 FIRST_CHECK = 256
 #: a V-gap test every this many steps once V is known
 VGAP_EVERY = 32
+#: the solver of V may iterate a sixteenth of the remaining steps, within these
+#: limits (a V that converges more slowly than that would not end the phase early)
+TAIL_ITERATIONS = (1000, 20000)
 #: the ratio tests of a stretch, at these steps after a check
 STRETCH_TESTS = (8, 32, 128, 256)
 #: below this scatter of the ratios, the iterate's rounding limits the ratio test: a
@@ -182,9 +185,11 @@ class EarlyStop:
 
     ``kind``: ``"up"`` (an ``F``/``U`` window), ``"down"`` (a ``G`` window) or
     ``"free"`` (a prefix: homogeneous, not monotone).  ``tail``: a callable
-    returning ``(cols, scheduler)``, the unbounded value ``V`` (columns value,
-    lower, upper, of every state) and its scheduler, or None (computed at most
-    once, and only when the remaining steps are many).  ``structural``: the
+    ``tail(max_iterations)`` returning ``(cols, scheduler)``, the unbounded value
+    ``V`` (columns value, lower, upper, of every state) and its scheduler, or None
+    (computed at most once, when at least as many steps remain as are done, with
+    at most :data:`TAIL_ITERATIONS` solver iterations: a
+    :class:`~pmc_kit.errors.LimitExceeded` disables the test).  ``structural``: the
     iterates are monotone by construction (a window of the optimal operator from
     its indicator); otherwise the V-gap test uses only non-expansiveness (mode
     ``"any"`` of :func:`vgap_bounds`) and the ratio test no monotone cap.
@@ -232,7 +237,7 @@ class EarlyStop:
         if done >= self.checkpoint:
             self.checkpoint = done + done // 2
             if self.tail is not None and self.V is None and remaining >= done:
-                self._compute_tail(act)
+                self._compute_tail(act, remaining)
                 if self.V is not None:
                     self.next_vgap = done
             if remaining >= 2 * STRETCH_TESTS[-1] and self.ratio and not self.stretch:
@@ -263,10 +268,11 @@ class EarlyStop:
         self.next_vgap = None
         return ("stop",) + tuple(b)
 
-    def _compute_tail(self, act: np.ndarray) -> None:
+    def _compute_tail(self, act: np.ndarray, remaining: int) -> None:
         from ..errors import LimitExceeded
+        cap = min(max(remaining // 16, TAIL_ITERATIONS[0]), TAIL_ITERATIONS[1])
         try:
-            cols, sched = self.tail()
+            cols, sched = self.tail(cap)
         except LimitExceeded:
             self.tail = None
             return
