@@ -126,8 +126,13 @@ class StepKernel:
         return y
 
     def first(self, x: np.ndarray) -> np.ndarray:
-        """The choice values of the first step, from the values ``x`` of all states."""
+        """The choice values of the first step, from the values ``x`` of all states
+        (the matrix on all states is kept until :meth:`release_first`)."""
         return self.first_matrix @ x
+
+    def release_first(self) -> None:
+        """Drop the matrix on all states (only the first step needs it)."""
+        self.first_matrix = None
 
     def reduce(self, q: np.ndarray, out: np.ndarray) -> None:
         """The optimum over each state's choices of the choice values ``q`` into ``out``."""

@@ -249,6 +249,7 @@ def run_phase(S, x: np.ndarray, ph: Phase, maximize: bool, rec: Recorder | None,
     total = rnd.total if rnd is not None else 0.0
     matrix = K.matrix_for(dtype)
     q = K.first(x[:, 0] if ncol == 1 else x)
+    K.release_first()
     reduce = K.reduce
     never = ph.steps + 1
     stop_at = stop.next_at if stop is not None else never
