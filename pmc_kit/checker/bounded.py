@@ -65,7 +65,7 @@ import numpy as np
 
 from .bounded_phase import (Phase, Recorder, bounded_of, early_stop_for, operand_masks,
                             phases_of, run_phase, state_formula_mask, tail_values)
-from .bounded_stop import EarlyStop, Rounding, U_DOUBLE
+from .bounded_stop import EarlyStop, Rounding, U_DOUBLE, widen
 from .bounded_kernel import gamma
 from .graph import structure
 from .reach import DEFAULT_PRECISION, SOUND_METHODS, reach_prob
@@ -120,8 +120,8 @@ def _finish(x: np.ndarray, rnd: Rounding, negated: bool, initial):
     vals = x[:, 0]
     if x.shape[1] > 1:
         g = Rounding.factor(rnd.total)
-        lo_col = np.clip(x[:, 1] * (1 - g) * (1 - 2 * U_DOUBLE), 0.0, 1.0)
-        hi_col = np.clip(x[:, 2] / (1 - g) * (1 + 2 * U_DOUBLE), 0.0, 1.0)
+        lo_col = np.clip(x[:, 1] * widen(np.float64, g + U_DOUBLE, False), 0.0, 1.0)
+        hi_col = np.clip(x[:, 2] * widen(np.float64, g / (1 - g) + U_DOUBLE, True), 0.0, 1.0)
     else:
         lo_col = hi_col = vals
     if negated:

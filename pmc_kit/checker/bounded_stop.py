@@ -58,7 +58,7 @@ from __future__ import annotations
 import numpy as np
 
 __all__ = ["EarlyStop", "Rounding", "U_DOUBLE", "U_LONG", "EXTENDED", "SOLVER_SLACK",
-           "vgap_bounds", "ratio_bounds"]
+           "UNDERFLOW_SLACK", "vgap_bounds", "ratio_bounds", "widen"]
 
 U_DOUBLE = 2.0 ** -53
 #: the unit roundoff of numpy.longdouble on this machine
@@ -98,6 +98,15 @@ class Rounding:
         return total / (1.0 - total) if total < 0.5 else float("inf")
 
 
+def widen(dtype, rel: float, up: bool):
+    """The factor ``1 + rel`` (``up``) or ``1 - rel`` (at least 0) in the float type
+    ``dtype``, with two more units of its roundoff, so that the factor's own
+    rounding cannot make it tighter."""
+    t = np.dtype(dtype).type
+    u = float(np.finfo(dtype).eps) / 2
+    return t(1) + t(rel + 2 * u) if up else max(t(0), t(1) - t(rel + 2 * u))
+
+
 def _down(a: np.ndarray) -> np.ndarray:
     """Round down to double (from any float dtype)."""
     d = np.asarray(a, np.float64)
@@ -118,8 +127,9 @@ def vgap_bounds(mode: str, w: np.ndarray, total: float, v_lo: np.ndarray, v_hi: 
     every later iterate is within ``d`` of ``V`` at every state.  None if the
     bounds contradict each other (a sign of a wrong bound on ``V``)."""
     g = Rounding.factor(total)
-    w_lo = np.maximum(0.0, _down(w * (1 - g)) * (1 - 4 * U_DOUBLE) - UNDERFLOW_SLACK)
-    w_hi = np.minimum(1.0, _up(w / (1 - g)) * (1 + 4 * U_DOUBLE) + UNDERFLOW_SLACK)
+    w_lo = np.maximum(0.0, w * widen(np.float64, g + 2 * U_DOUBLE, False) - UNDERFLOW_SLACK)
+    w_hi = np.minimum(1.0, w * widen(np.float64, g / (1 - g) + 2 * U_DOUBLE, True)
+                      + UNDERFLOW_SLACK)
     v_lo = np.maximum(0.0, v_lo - SOLVER_SLACK)
     v_hi = np.minimum(1.0, v_hi + SOLVER_SLACK)
     if mode == "up":
@@ -137,12 +147,11 @@ def vgap_bounds(mode: str, w: np.ndarray, total: float, v_lo: np.ndarray, v_hi: 
 
 
 def _pow(r, e: int, u: float, down: bool):
-    """``r**e`` rounded outwards (``r >= 0``, ``e >= 0``)."""
+    """``r**e`` rounded outwards (``r >= 0``, ``e >= 0``, in ``r``'s float type)."""
     if r <= 0:
         return r * 0
-    p = r ** e
     err = 4 * u * (1 + e * abs(float(np.log(r))))
-    return p * (1 - err) if down else p * (1 + err)
+    return (r ** e) * widen(type(r), err, not down)
 
 
 def ratio_bounds(v: np.ndarray, w: np.ndarray, total_v: float, gam: float, u: float,
@@ -163,11 +172,13 @@ def ratio_bounds(v: np.ndarray, w: np.ndarray, total_v: float, gam: float, u: fl
     r = w[pos] / vp
     r_min, r_max = r.min(), r.max()
     scatter = float((r_max - r_min) / r_max) if r_max > 0 else 0.0
-    r_lo = r_min * (1 - gam - 4 * u)
-    r_hi = r_max * (1 + gam + 4 * u)
+    dt = v.dtype
+    # exact (T v)_s / v_s lies within [r (1 - u)(1 - gam), r (1 + u) / (1 - gam)]
+    r_lo = r_min * widen(dt, gam + 2 * u, False)
+    r_hi = r_max * widen(dt, gam * (1 + 2 * gam) + 2 * u, True)
     g = Rounding.factor(total_v)
-    lo = _pow(r_lo, exponent, u, True) * v * ((1 - g) * (1 - 4 * u))
-    cap = v / (1 - g) * (1 + 4 * u)
+    lo = _pow(r_lo, exponent, u, True) * v * widen(dt, g + 2 * u, False)
+    cap = v * widen(dt, g / (1 - g) + 2 * u, True)
     if monotone_down and (grows or r_hi >= 1):
         hi = cap
     elif grows:

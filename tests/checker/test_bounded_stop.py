@@ -13,7 +13,7 @@ from hypothesis import strategies as st
 
 from pmc_kit.checker.bounded_kernel import StepKernel, gamma
 from pmc_kit.checker.bounded_stop import (EXTENDED, U_DOUBLE, U_LONG, ratio_bounds,
-                                          vgap_bounds)
+                                          vgap_bounds, widen)
 from pmc_kit.checker.graph import structure
 from pmc_kit.explicit import SparseMDP
 
@@ -149,6 +149,21 @@ def test_vgap_bounds_contain_the_exact_iterate(op, j, R, slack, mode, start):
     lo, hi = b
     for s in range(n):
         assert Fraction(float(lo[s])) <= x[s] <= Fraction(float(hi[s])), (mode, s, lo, hi, x)
+
+
+def test_margins_below_double_precision_survive():
+    # an exact ratio (37/64) in extended precision: the margins of the bound are below
+    # the resolution of a double and must still widen it
+    ld = np.longdouble
+    v = np.array([ld(3125) / ld(2 ** 20)], ld)
+    w = v * (ld(37) / ld(64))
+    lo, hi, _ = ratio_bounds(v, w, 0.0, gamma(2, U_LONG), U_LONG, 39, 1 / 64, False)
+    exact = Fraction(37, 64) ** 39 * Fraction(3125, 2 ** 20)
+    assert Fraction(float(lo[0])) <= exact <= Fraction(float(hi[0]))
+    for dt in (np.float64, np.longdouble):
+        u = float(np.finfo(dt).eps) / 2
+        assert widen(dt, u / 8, True) > 1 and widen(dt, u / 8, False) < 1
+        assert widen(dt, 2.0, False) == 0
 
 
 def test_vgap_rejects_contradicting_bounds():
