@@ -710,7 +710,8 @@ def verify_cmd(model, formula, policy, const, direction, aps, horizon, reward_na
         labels = _ap_labels(m, aps)
     from .checker.step_scheduler import is_step_scheduler_file
     if is_step_scheduler_file(policy):
-        _verify_steps(m, spec, formula, policy, labels, maximize, horizon, reward_name, as_json)
+        _verify_steps(m, spec if spec is not None else phi, formula, policy, labels, maximize,
+                      horizon, reward_name, as_json)
         return
     rew = _reward_structure(model, m, const, reward_name) if reward_name is not None else None
     pol = read_policy(policy, m)
@@ -731,14 +732,14 @@ def verify_cmd(model, formula, policy, const, direction, aps, horizon, reward_na
         click.echo(f"expected reward {reward_name!r} until acceptance: {r.expected_reward:.6g}")
 
 
-def _verify_steps(m, spec, formula, policy, labels, maximize, horizon, reward_name, as_json):
+def _verify_steps(m, prop, formula, policy, labels, maximize, horizon, reward_name, as_json):
     """``pmckit verify`` of a step-dependent scheduler (see :mod:`.checker.step_verify`)."""
     from .checker.step_verify import verify_step_policy
     from .errors import OptionError
     for opt, given in (("--horizon", horizon is not None), ("--reward", reward_name is not None)):
         if given:
             raise OptionError(f"{opt} does not apply to a step-dependent scheduler ({policy})")
-    r = verify_step_policy(m, spec, policy, formula=formula, labels=labels, maximize=maximize)
+    r = verify_step_policy(m, prop, policy, formula=formula, labels=labels, maximize=maximize)
     if as_json:
         _json_out(r.as_dict())
         return

@@ -250,7 +250,7 @@ ROWS = [
      "\"bound\" must be a non-negative integer, got 'lots'", "s.json: \"memory\""),
     ("verify-steps-model", VSTEP, {"s.json": steps(model={"states": 4, "choices": 5})},
      "the scheduler was made for a model with 4 states", "s.json: "),
-    ("verify-steps-ltl", ["verify", "m.prism", "F b", "s.json"], {"s.json": steps()},
+    ("verify-steps-ltl", ["verify", "m.prism", "F (a & F b)", "s.json"], {"s.json": steps()},
      "a step-dependent scheduler (made for 3 steps) is verified against a step-bounded "
      "PRISM property", "s.json: "),
     ("verify-steps-horizon", VSTEP + ["--horizon", "2"], {"s.json": steps()},

@@ -107,10 +107,16 @@ def test_a_large_bound_is_verified_with_a_sound_bound(tmp_path):
     assert r.exit_code == 0 and "policy 0.9960 (± " in r.output and ", 100.0%" in r.output
 
 
-def test_an_ltl_formula_is_refused(tmp_path):
+def test_ltl_formulas(tmp_path):
     f = tmp_path / "s.json"
     assert run("check", GRID, PROP, "--scheduler", str(f)).exit_code == 0
-    for formula in ("!C U T", 'Pmax=? [ G ("A" => F<=3 "T") ]'):
+    # an unbounded until on labels, as LTL: the same as the PRISM property
+    assert js("verify", GRID, "!C U T", str(f)) == js("verify", GRID, 'Pmax=? [ !"C" U "T" ]',
+                                                       str(f))
+    g = tmp_path / "min.json"
+    assert run("check", GRID, 'Pmin=? [ F<=30 "T" ]', "--scheduler", str(g)).exit_code == 0
+    assert js("verify", GRID, "F T", str(g))["query"] == "Pmin"  # what it was made for
+    for formula in ("F (A & F T)", 'Pmax=? [ G ("A" => F<=3 "T") ]'):
         r = run("verify", GRID, formula, str(f))
         assert r.exit_code == 2, r.output
         assert r.output.startswith(f"error: {f}: a step-dependent scheduler (made for 40 "

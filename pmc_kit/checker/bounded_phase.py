@@ -72,16 +72,17 @@ def state_formula_mask(formula, masks: Mapping[str, np.ndarray], n: int) -> np.n
 
 def step_bounded_of(prop):
     """The :class:`~pmc_kit.prism.steps.StepBounded` of ``prop``: itself, a
-    PropertySpec's bounded path, or a PropertySpec's unbounded ``F``/``G``/``U`` on
-    state formulas (possibly negated) as the window ``[0, inf)``; else None."""
+    PropertySpec's bounded path, or an unbounded ``F``/``G``/``U`` on state formulas
+    (possibly negated; a PropertySpec's path or an LTL formula) as the window
+    ``[0, inf)``; else None."""
     if hasattr(prop, "lo") and hasattr(prop, "op"):
         return prop
     bp = getattr(prop, "bounded", None)
     if bp is not None:
         return bp
-    from ..ltl import TRUE
+    from ..ltl import TRUE, Formula
     from ..prism.steps import StepBounded
-    f, negated = getattr(prop, "path", None), False
+    f, negated = prop if isinstance(prop, Formula) else getattr(prop, "path", None), False
     while f is not None and f.op == "!" and not f.is_boolean():
         f, negated = f.children[0], not negated
     if f is None or f.op not in ("F", "G", "U") or not all(c.is_boolean() for c in f.children):

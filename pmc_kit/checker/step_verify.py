@@ -6,18 +6,20 @@ step-bounded property, ``"memory": {"kind": "steps"}``, see
 after its last switch point are stationary, so it is a scheduler for every step,
 and its value is defined for any step-bounded property on state formulas
 (``F``/``G``/``U`` with any window, possibly negated) and for an unbounded
-``F``/``G``/``U`` on state formulas: :func:`verify_step_policy` computes it with
+``F``/``G``/``U`` on state formulas (also as an LTL formula such as ``F goal``):
+:func:`verify_step_policy` computes it with
 :func:`~pmc_kit.checker.bounded.verify_step_scheduler` (exact up to rounding, or
 within a sound bound after an early stop on a long stretch of constant decisions)
 and the optimum with :func:`~pmc_kit.checker.bounded.check_bounded`.  When the
 property constrains more steps than the scheduler was made for, the result
 carries a note that the scheduler keeps its last decisions.  Any other formula
-(an LTL formula with nested temporal operators) is refused with a clear error:
-it would need the step count as memory in a product automaton.
+(with nested temporal operators) is refused with a clear error: it would need the
+step count as memory in a product automaton.
 """
 
 from __future__ import annotations
 
+import json
 from dataclasses import dataclass
 from typing import Mapping
 
@@ -74,17 +76,37 @@ class StepPolicyResult:
         return d
 
 
-def verify_step_policy(model, spec, path: str, *, formula: str = "",
+def _made_for(path: str) -> str:
+    """The property text a step scheduler file names ("" if none)."""
+    from .._io import read_text
+    text = read_text(path)
+    if str(path).endswith(".csv"):
+        for line in text.splitlines():
+            if not line.startswith("#"):
+                break
+            key, _, val = line[1:].strip().partition(":")
+            if key.strip() == "property":
+                return val.strip()
+        return ""
+    try:
+        doc = json.loads(text)
+    except ValueError:
+        return ""
+    made = doc.get("property") if isinstance(doc, dict) else None
+    return made if isinstance(made, str) else ""
+
+
+def verify_step_policy(model, prop, path: str, *, formula: str = "",
                        labels: Mapping[str, np.ndarray] | None = None,
                        maximize: bool | None = None, method: str = "topological",
                        precision: float = DEFAULT_PRECISION) -> StepPolicyResult:
-    """The value of the step-dependent scheduler in the file ``path`` for the
-    property ``spec`` (a :class:`~pmc_kit.prism.PropertySpec`, or None for an LTL
-    ``formula``) on ``model``, beside ``Pmax`` (``maximize``; default: the
-    property's direction) or ``Pmin``.  Raises :class:`~pmc_kit.errors.PolicyError`
-    for a formula that is not step-bounded (or a simple unbounded path) and for a
-    malformed file."""
-    bp = step_bounded_of(spec) if spec is not None else None
+    """The value of the step-dependent scheduler in the file ``path`` for ``prop`` (a
+    :class:`~pmc_kit.prism.PropertySpec`, or an LTL formula, text ``formula``) on
+    ``model``, beside ``Pmax`` or ``Pmin`` (``maximize``; default: a PRISM
+    property's direction, else the one the scheduler was made for).  Raises
+    :class:`~pmc_kit.errors.PolicyError` for a formula that is not one step-bounded
+    (or unbounded) ``F``, ``G`` or ``U`` on state formulas, and for a malformed file."""
+    bp = step_bounded_of(prop) if prop is not None else None
     sched = read_step_scheduler(path, model)
     if bp is None:
         what = f"{formula!r} is" if formula else "the formula is"
@@ -94,7 +116,10 @@ def verify_step_policy(model, spec, path: str, *, formula: str = "",
             f"'Pmax=? [ F<={sched.bound} \"goal\" ]' (or an unbounded F, G or U); {what} "
             f"not one")
     if maximize is None:
-        maximize = spec.maximize_for(model)
+        if hasattr(prop, "maximize_for"):
+            maximize = prop.maximize_for(model)
+        else:
+            maximize = not _made_for(path).startswith("Pmin")
     is_dtmc = model.kind == "dtmc"
     query = "P" if is_dtmc else ("Pmax" if maximize else "Pmin")
     v = verify_step_scheduler(model, bp, sched, labels=labels, precision=precision)
