@@ -674,7 +674,8 @@ def verify_cmd(model, formula, policy, const, direction, aps, horizon, reward_na
     another.  FORMULA is LTL or a PRISM property (whose direction is the optimum's).
     The optimum is Pmin for a scheduler made for Pmin, else Pmax (--min/--max choose).
     A step-dependent scheduler (of a step-bounded property) is verified against a
-    step-bounded property (any bound: after its last switch it keeps its decisions).
+    step-bounded property, or an unbounded F, G or U on state formulas (after its last
+    switch it keeps its decisions).
     """
     from .checker.policy import memory_labels, read_policy, verify_policy
     from .errors import ModelError
