@@ -54,7 +54,7 @@ if sys.argv[4] == "tuned":
     keep_freed_memory()
 t0 = time.perf_counter()
 from pmc_kit.prism import load_prism
-from pmc_kit.checker.ltl import check
+from pmc_kit.checker.ltl_check import check
 import pmc_kit.automata  # loaded up front, as Storm's side imports stormpy before timing
 t_import = time.perf_counter() - t0
 path, formula, method = sys.argv[1], sys.argv[2], sys.argv[3]

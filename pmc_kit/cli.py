@@ -464,7 +464,7 @@ def check_cmd(model, formula, const, props_file, direction, aps, precision, meth
     """
     import time as _time
 
-    from .checker.ltl import check
+    from .checker.ltl_check import check
     from .errors import ModelError
     from .ltl import parse_ltl, to_prism
     from .prism import is_property

@@ -173,7 +173,7 @@ label "two" = x=2;
 
 
 def test_overlapping_dtmc_commands_warn_once_and_merge_uniformly(tmp_path):
-    from pmc_kit.checker.ltl import check
+    from pmc_kit.checker.ltl_check import check
     from pmc_kit.prism import ExploreOptions, load_prism
     p = tmp_path / "ov.prism"
     p.write_text(OVERLAP, encoding="utf-8")
@@ -280,7 +280,7 @@ def test_storm_exact_mode_on_the_grid(tmp_path):
 def test_storm_exact_mode_on_a_symmetric_walk(via):
     """A symmetric random walk from the middle reaches the top with probability exactly
     1/2; Storm's default engine stops 2.6e-7 away from it."""
-    from pmc_kit.checker.ltl import check
+    from pmc_kit.checker.ltl_check import check
     from pmc_kit.checker.storm import cross_check, have_stormpy
     from pmc_kit.prism import load_prism
     if not have_stormpy():

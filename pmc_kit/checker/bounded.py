@@ -79,7 +79,7 @@ __all__ = ["BoundedResult", "check_bounded", "verify_step_scheduler", "StepValue
 @dataclass(eq=False)
 class BoundedResult:
     """The answer of :func:`check_bounded` (the fields the command line reads from a
-    :class:`~pmc_kit.checker.ltl.CheckResult`, plus the per-state values).
+    :class:`~pmc_kit.checker.ltl_check.CheckResult`, plus the per-state values).
 
     ``value``/``value_max``: min/max over the initial states; ``lower``/``upper``:
     bounds on ``value`` (equal to it when ``exact``: a bounded window iterated to

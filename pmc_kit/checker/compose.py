@@ -35,7 +35,7 @@ from ..automata.reduce import equivalent
 from ..errors import PolicyError, UnsupportedError
 from ..explicit.mdp import SparseMDP
 from .dtmc import induced_dtmc
-from .ltl import accepting_components
+from .ltl_check import accepting_components
 from .product import Product, build_product, state_letters
 from .reach import reach_prob
 

@@ -8,7 +8,7 @@ path ``s0 s1 ... sk`` it is ``m_k = delta_M(m_{k-1}, L(s_k))`` with
 ``m_{-1} = init_M``, and the policy takes the action ``table[(s_k, m_k)]``.  A
 memoryless policy is one whose memory has a single state.
 
-The optimal schedulers of :func:`~pmc_kit.checker.ltl.check` are of this kind: their
+The optimal schedulers of :func:`~pmc_kit.checker.ltl_check.check` are of this kind: their
 memory is the automaton of the formula (of its negation for ``Pmin``) and their table
 is the product scheduler.
 

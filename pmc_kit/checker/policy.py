@@ -178,7 +178,7 @@ def verify_policy(model: SparseMDP, formula, policy, *, optimum: bool = True,
 
     A scheduler made for one formula, verified against another:
 
-    >>> from pmc_kit.checker.ltl import check
+    >>> from pmc_kit.checker.ltl_check import check
     >>> best = check(m, "F goal")
     >>> pol = FiniteMemoryPolicy(best.model_scheduler(), automaton=best.product.dra)
     >>> r = verify_policy(m, "F bad", pol)
@@ -186,7 +186,7 @@ def verify_policy(model: SparseMDP, formula, policy, *, optimum: bool = True,
     (0.1, 'composed')
     """
     from ..ltl import parse_ltl
-    from .ltl import check
+    from .ltl_check import check
 
     phi = parse_ltl(formula) if isinstance(formula, str) else formula
     if model.kind == "dtmc":

@@ -19,7 +19,7 @@ import numpy as np
 
 from ..errors import LimitExceeded, UnsupportedError
 from .bounded import BoundedResult, check_bounded
-from .ltl import check
+from .ltl_check import check
 from .reach import DEFAULT_PRECISION
 
 __all__ = ["check_property", "write_property_scheduler", "is_bounded", "MAX_AUTOMATON_STATES"]
@@ -43,7 +43,7 @@ def check_property(model, spec, labels: Mapping[str, np.ndarray] | None = None, 
     :func:`~pmc_kit.prism.property_labels`).  Returns a
     :class:`~pmc_kit.checker.bounded.BoundedResult` (its ``scheduler`` a
     step-dependent :class:`~pmc_kit.checker.step_scheduler.StepScheduler`) or a
-    :class:`~pmc_kit.checker.ltl.CheckResult` (a scheduler on the product).
+    :class:`~pmc_kit.checker.ltl_check.CheckResult` (a scheduler on the product).
     ``P=? [...]`` on an MDP is refused, as by PRISM and Storm.  When unrolled
     bounded operators make the automaton larger than ``max_automaton_states``,
     :class:`~pmc_kit.errors.UnsupportedError` names the limit.  ``dra``: the automaton

@@ -277,7 +277,7 @@ def describe(st: dict) -> str:
 
 def cross_check(result, *, prism_path: str | None = None, constants: str | None = None,
                 prop: str | None = None, timeout: float = DEFAULT_TIMEOUT) -> dict:
-    """Storm's value for the same question as a :class:`~pmc_kit.checker.ltl.CheckResult`.
+    """Storm's value for the same question as a :class:`~pmc_kit.checker.ltl_check.CheckResult`.
 
     With ``prism_path`` and ``prop`` (the property in PRISM syntax), Storm builds and
     checks the PRISM file itself; if that fails in Storm's LTL path, or when there is

@@ -21,7 +21,7 @@ from ..prism import build, info_dict, property_labels
 from ..prism.ast import Program
 from ..prism.constants import ConstantSweep, format_constants, format_value
 from ..prism.props import PropertySpec, specs_from_raw
-from .ltl import CheckResult, check
+from .ltl_check import CheckResult, check
 from .property import check_property, is_bounded
 from .storm import cross_check
 

@@ -25,7 +25,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from ..checker.dtmc import induced_dtmc
-from ..checker.ltl import check
+from ..checker.ltl_check import check
 from ..checker.policy import verify_policy
 from .env import ProductEnv
 

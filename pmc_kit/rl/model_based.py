@@ -18,7 +18,7 @@ Implementation details
 * ``check`` cannot mark an extra state accepting for every automaton state, so the
   planner calls the checker's building blocks (``build_product``,
   ``accepting_components``, ``reach_prob(method="policy")``) itself, exactly as
-  :func:`pmc_kit.checker.ltl.check` composes them, with the optimistic states
+  :func:`pmc_kit.checker.ltl_check.check` composes them, with the optimistic states
   added to the target.
 * Replanning every ``replan_every`` steps (and at the end); ``epsilon`` random
   actions; product states the plan does not know (``L_H`` still wrong) act at random.
@@ -44,7 +44,7 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-from ..checker.ltl import accepting_components
+from ..checker.ltl_check import accepting_components
 from ..checker.product import build_product
 from ..checker.reach import reach_prob
 from ..explicit.mdp import SparseMDP

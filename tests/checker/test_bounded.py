@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from pmc_kit.checker.bounded import check_bounded, verify_step_scheduler
-from pmc_kit.checker.ltl import check
+from pmc_kit.checker.ltl_check import check
 from pmc_kit.checker.property import check_property
 from pmc_kit.checker.step_scheduler import (StepScheduler, read_step_scheduler,
                                             write_step_scheduler)

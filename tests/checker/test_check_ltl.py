@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from pmc_kit.automata import translate
-from pmc_kit.checker.ltl import check
+from pmc_kit.checker.ltl_check import check
 from pmc_kit.checker.policy import verify_policy
 from pmc_kit.checker.product import build_product
 from pmc_kit.checker.storm import have_stormpy
@@ -223,7 +223,7 @@ def test_product_search_paths_agree(monkeypatch):
 def test_cycle_filter_keeps_every_accepting_component(monkeypatch):
     """Restricting the end-component search to automaton states on a cycle through Inf
     avoiding Fin gives the same accepting states and counts as searching all non-Fin states."""
-    import pmc_kit.checker.ltl as L
+    import pmc_kit.checker.ltl_check as L
     rng = random.Random(41)
     nontrivial = 0
     for i in range(150):

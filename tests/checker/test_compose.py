@@ -14,7 +14,7 @@ import pytest
 from pmc_kit.automata import parse_hoa, to_hoa, translate
 from pmc_kit.automata.dra import DRA
 from pmc_kit.checker.compose import compose_automata, same_language
-from pmc_kit.checker.ltl import check
+from pmc_kit.checker.ltl_check import check
 from pmc_kit.checker.policy import FiniteMemoryPolicy, read_policy, verify_policy, write_scheduler
 from pmc_kit.explicit import SparseMDP
 from pmc_kit.ltl import Not, holds

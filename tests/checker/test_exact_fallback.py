@@ -13,7 +13,7 @@ from click.testing import CliRunner
 
 from _checker_models import leaky_chain, leaky_chain_exact, leaky_chain_value
 from pmc_kit.checker.exact import ConvergenceWatch, solve_quotient
-from pmc_kit.checker.ltl import check
+from pmc_kit.checker.ltl_check import check
 from pmc_kit.checker.reach import reach_prob
 from pmc_kit.cli import main
 from pmc_kit.errors import LimitExceeded

@@ -5,7 +5,7 @@ import json
 import numpy as np
 import pytest
 
-from pmc_kit.checker.ltl import check
+from pmc_kit.checker.ltl_check import check
 from pmc_kit.checker.policy import (FiniteMemoryPolicy, read_policy, verify_policy,
                                     write_scheduler)
 from pmc_kit.errors import ModelError

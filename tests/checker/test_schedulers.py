@@ -14,7 +14,7 @@ from randmodels import APS, random_model
 from pmc_kit.checker import ssp
 from pmc_kit.checker.dtmc import induced_dtmc, scheduler_reach
 from pmc_kit.checker.graph import structure
-from pmc_kit.checker.ltl import check
+from pmc_kit.checker.ltl_check import check
 from pmc_kit.checker.policy import verify_policy
 from pmc_kit.checker.reach import reach_prob
 from pmc_kit.checker.schedulers import component_stay_choices

@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from pmc_kit.checker.ltl import check
+from pmc_kit.checker.ltl_check import check
 from pmc_kit.checker.property import check_property
 from pmc_kit.errors import ModelError, PmcKitError, PrismSyntaxError, SourceError, UnsupportedError
 from pmc_kit.ltl import And, Ap, F, G, Implies, Not, Or, U, X, parse_ltl

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 import torch
 
-from pmc_kit.checker.ltl import check
+from pmc_kit.checker.ltl_check import check
 from pmc_kit.checker.policy import verify_policy
 from pmc_kit.rl import diql, dqn, model_based, qlearning
 from pmc_kit.rl.common import translate_formula
