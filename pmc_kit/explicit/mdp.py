@@ -9,7 +9,9 @@ A model with ``n`` states, ``c`` choices and ``m`` transitions is stored as
 * ``col: int32[m]`` and ``prob: float64[m]`` - successor and probability;
 * ``choice_action: int32[c]`` - index into ``action_names`` (``""`` is the
   unlabelled action ``[]``);
-* ``labels: dict[str, bool[n]]`` - state labels as read-only masks;
+* ``labels: dict[str, bool[n]]`` - state labels as read-only masks (a
+  :class:`~pmc_kit.explicit.labels.LazyLabels` is kept as it is: its masks are
+  made on first use);
 * ``initial: int32[k]`` - the initial states (PRISM allows several);
 * ``valuations`` - optional ``(variable names, int64[n, v])`` to print a state
   as ``(x=4, y=1)``;
@@ -28,6 +30,7 @@ from typing import Literal, Mapping, Sequence
 import numpy as np
 
 from ..errors import ModelError
+from .labels import LazyLabels
 
 __all__ = ["SparseMDP", "ModelKind", "DTMC"]
 
@@ -41,6 +44,20 @@ def _frozen(a, dtype) -> np.ndarray:
     arr = np.array(a, dtype=dtype, copy=True)
     arr.flags.writeable = False
     return arr
+
+
+def _own_labels(labels, n: int, freeze):
+    """The label mapping a model keeps: a :class:`LazyLabels` of ``n`` states as it is
+    (its masks are made on first use), anything else as a dict of read-only masks."""
+    if isinstance(labels, LazyLabels) and labels.num_states == n:
+        return labels
+    out = {}
+    for name, mask in labels.items():
+        m = freeze(mask)
+        if m.shape != (n,):
+            raise ModelError(f"label {name!r}: mask has shape {m.shape}, expected ({n},)")
+        out[name] = m
+    return out
 
 
 @dataclass(frozen=True, eq=False)
@@ -71,13 +88,7 @@ class SparseMDP:
         set_(self, "action_names", tuple(self.action_names))
         set_(self, "initial", _frozen(np.atleast_1d(self.initial), np.int32))
         n = len(self.row_group_start) - 1
-        labels = {}
-        for name, mask in self.labels.items():
-            m = _frozen(mask, bool)
-            if m.shape != (n,):
-                raise ModelError(f"label {name!r}: mask has shape {m.shape}, expected ({n},)")
-            labels[name] = m
-        set_(self, "labels", labels)
+        set_(self, "labels", _own_labels(self.labels, n, lambda m: _frozen(m, bool)))
         set_(self, "variables", tuple(self.variables))
         set_(self, "variable_types", tuple(self.variable_types))
         if self.valuations is not None:
@@ -127,6 +138,47 @@ class SparseMDP:
 
     def label_names(self) -> list[str]:
         return sorted(self.labels)
+
+    def __repr__(self) -> str:
+        """Sizes and label names, never the arrays.
+
+        Examples
+        --------
+        >>> from pmc_kit.prism import load_prism
+        >>> load_prism("models/die.prism")
+        SparseMDP(dtmc, 13 states, 20 transitions, labels=['deadlock', 'done', 'init', 'one', 'six'])
+        """
+        sizes = f"{self.num_states} states, "
+        if self.kind != "dtmc":
+            sizes += f"{self.num_choices} choices, "
+        sizes += f"{self.num_transitions} transitions"
+        names = sorted(self.labels)
+        shown = ", ".join(repr(x) for x in names[:8]) + (f", ... ({len(names)} labels)"
+                                                         if len(names) > 8 else "")
+        return f"{type(self).__name__}({self.kind}, {sizes}, labels=[{shown}])"
+
+    def to_networkx(self):
+        """The model as a ``networkx.MultiDiGraph``: states as nodes, one edge per choice
+        and successor (see :mod:`pmc_kit.explicit.graphs` for the attributes).
+
+        Returns
+        -------
+        networkx.MultiDiGraph
+            Nodes ``s`` with ``name``, ``labels`` and ``initial``; edges ``(s, t, choice)``
+            with ``choice``, ``action`` and ``prob``.
+
+        Examples
+        --------
+        >>> m = SparseMDP.from_dict({0: {"a": {1: 0.5, 0: 0.5}, "b": {1: 1.0}},
+        ...                          1: {"a": {1: 1.0}}}, labels={"goal": [1]})
+        >>> g = m.to_networkx()
+        >>> g.number_of_nodes(), g.number_of_edges(), g.nodes[1]["labels"]
+        (2, 4, ('goal',))
+        >>> sorted((d["action"], d["prob"]) for _, _, d in g.out_edges(0, data=True))
+        [('a', 0.5), ('a', 0.5), ('b', 1.0)]
+        """
+        from .graphs import model_to_networkx
+        return model_to_networkx(self)
 
     # -- validation ----------------------------------------------------------
     def check(self) -> None:
@@ -195,13 +247,7 @@ class SparseMDP:
         set_(self, "prob", own(prob, np.float64))
         set_(self, "choice_action", own(choice_action, np.int32))
         set_(self, "action_names", tuple(action_names))
-        lab = {}
-        for name, mask in labels.items():
-            m = own(mask, bool)
-            if m.shape != (n,):
-                raise ModelError(f"label {name!r}: mask has shape {m.shape}, expected ({n},)")
-            lab[name] = m
-        set_(self, "labels", lab)
+        set_(self, "labels", _own_labels(labels, n, lambda m: own(m, bool)))
         set_(self, "initial", own(np.atleast_1d(initial), np.int32))
         set_(self, "kind", kind)
         set_(self, "variables", tuple(variables))
