@@ -27,7 +27,7 @@ def main() -> None:
     ap.add_argument("--queries", type=int, default=100_000)
     args = ap.parse_args()
     from pmc_kit.automata import translate
-    from pmc_kit.checker.pmc import PMCExpert, build_rpa, synthesize
+    from pmc_kit.planning import PMCExpert, build_rpa, synthesize
     from pmc_kit.explicit.ts import TransitionSystem
     from pmc_kit.ltl import parse_ltl
     from pmc_kit.prism import load_prism

@@ -779,7 +779,7 @@ def plan_cmd(model, formula, const, beta, support, as_json, dot_file):
     transition system of MODEL (see --support) with the model's labels.
     """
     from .automata import translate
-    from .checker.pmc import build_rpa, synthesize
+    from .planning import build_rpa, synthesize
     from .explicit.ts import TransitionSystem
     from .ltl import parse_ltl
 

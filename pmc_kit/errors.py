@@ -23,6 +23,7 @@ __all__ = [
     "PrismSyntaxError",
     "HoaSyntaxError",
     "ModelError",
+    "NoAcceptingRun",
     "PolicyError",
     "UnsupportedError",
     "LimitExceeded",
@@ -126,6 +127,17 @@ class LimitExceeded(PmcKitError):
 
 class CrossCheckMismatch(PmcKitError):
     """pmc_kit and a reference tool disagree beyond the stated precision."""
+
+
+class NoAcceptingRun(PmcKitError):
+    """A Rabin product automaton has no accepting run; ``reason`` says why."""
+
+    def __init__(self, reason: str):
+        self.reason = reason
+        super().__init__(f"no accepting run: {reason}")
+
+    def __reduce__(self):
+        return type(self), (self.reason,)
 
 
 class UnsupportedPropertyError(UnsupportedError, SourceError):

@@ -9,7 +9,9 @@ PKG = Path(__file__).resolve().parents[1] / "pmc_kit"
 
 LAYER = {"errors": 0, "_resources": 0, "_typing": 0, "_references": 0, "__init__": 0,
          "_io": 0.5, "_values": 0.5,  # helpers on top of errors
-         "ltl": 1, "explicit": 1, "automata": 2, "prism": 2, "checker": 3, "rl": 4, "cli": 5}
+         "ltl": 1, "explicit": 1, "automata": 2, "prism": 2, "checker": 3,
+         "planning": 3.5,  # the PMC planner: uses the checker's products; the agents use it
+         "rl": 4, "cli": 5}
 INDEPENDENT = [{"ltl", "explicit"}, {"automata", "prism"}]
 # outside library -> the modules (or packages, ending in /) allowed to import it
 ONLY_IN = {
@@ -70,6 +72,11 @@ def test_lower_layers_never_import_higher():
             if {me, other} in INDEPENDENT:
                 bad.append(f"{rel}:{line}: {me} and {other} must stay independent")
     assert not bad, "\n".join(bad)
+
+
+def test_every_package_has_a_layer():
+    tops = {_top(rel) for rel, _ in _modules() if not rel.startswith("_")}
+    assert not tops - set(LAYER), sorted(tops - set(LAYER))
 
 
 def test_outside_libraries_live_in_one_place():

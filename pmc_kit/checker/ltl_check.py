@@ -33,11 +33,8 @@ from typing import Literal, Mapping
 
 import numpy as np
 
-from .._arrays import unique
-from ..automata.emptiness import accepting_cycle_states
 from ..explicit.mdp import SparseMDP
-from .graph import bottom_sccs, structure
-from .mec import mec_decomposition
+from .graph import structure
 from .product import Product, build_product
 from .reach import DEFAULT_PRECISION, ReachResult, reach_prob
 from .schedulers import component_stay_choices
@@ -156,44 +153,8 @@ def accepting_components(product: Product, *, scheduler: bool = True
 def _components(product: Product):
     """``(accepting, count, parts)``: ``parts`` lists per Rabin pair with accepting
     components ``(states, choices staying inside or None for a DTMC, Inf states)``."""
-    mdp = product.mdp
-    S = structure(mdp)
-    N = mdp.num_states
-    acc = np.zeros(N, bool)
-    parts = []
-    count = 0
-    for i in range(product.fin.shape[0]):
-        # no Fin_i state, and an automaton state on a cycle through Inf_i avoiding Fin_i
-        allowed = accepting_cycle_states(product.dra, i)[product.orig_q]
-        if not allowed.any():
-            continue
-        if mdp.kind == "dtmc":
-            k, lab = bottom_sccs(S, allowed)
-            # a BSCC of the restricted graph is accepting only if it is closed in the chain
-            choice_mask = None
-            closed = np.ones(k, bool)
-            if k:
-                src = S.entry_state
-                leave = (lab[src] >= 0) & (lab[S.gcol] != lab[src])
-                closed[unique(lab[src[leave]])] = False
-            member = lab
-        else:
-            dec = mec_decomposition(S, allowed)
-            k, member, choice_mask = dec.num_mecs, dec.mec_of_state, dec.choice_mask
-            closed = np.ones(k, bool)
-        if k == 0:
-            continue
-        hit = np.zeros(k, bool)
-        infs = product.inf[i] & (member >= 0)
-        hit[member[infs]] = True
-        good = hit & closed
-        in_acc = (member >= 0) & good[np.maximum(member, 0)]
-        if not in_acc.any():
-            continue
-        count += int(good.sum())
-        acc |= in_acc
-        parts.append((in_acc, choice_mask, product.inf[i]))
-    return acc, count, parts
+    ac = product.accepting_components()
+    return ac.states, ac.count, [(c.states, c.choices, c.inf) for c in ac.pairs]
 
 
 def _stay_choices(product: Product, parts) -> np.ndarray:

@@ -13,7 +13,7 @@ workspace (intended moves only: the PMC does not know the motion noise, Remark
    (Alg. 3), which stays fixed (Prop. 3.6).
 2. Imitative learning (Alg. 1, lines 12-26): every step senses again (Alg. 2,
    line 1) and picks ``a`` by (5): a random action w.p. ``p_r``, the PMC expert's
-   action (Alg. 2; :class:`pmc_kit.checker.pmc.PMCExpert`) w.p. ``p_p`` (a random
+   action (Alg. 2; :class:`pmc_kit.planning.PMCExpert`) w.p. ``p_p`` (a random
    action when the expert has none, Alg. 2 line 13), the greedy action
    ``argmax_a Q(x, a)`` w.p. ``p_q = 1 - p_r - p_p``.  The transition goes into the
    replay buffer, one gradient step on loss (4) follows, CheckRabin gives the reward.
@@ -37,7 +37,7 @@ Implementation details
   regions that move ``q`` elsewhere (e.g. into the ``G !C`` sink);
   ``"safe"`` (our extension, default) plans ``(OR L_stay) U (OR L)`` so
   intermediate regions keep ``q``.  Labels are read on entering a region
-  (pmc_kit's convention; see :mod:`pmc_kit.checker.pmc`).
+  (pmc_kit's convention; see :mod:`pmc_kit.planning`).
 * The expert replans only when ``L_H`` changes (its shortest-path tables are cached).
 """
 
@@ -49,7 +49,7 @@ from dataclasses import asdict, dataclass
 import numpy as np
 import torch
 
-from ..checker.pmc import NoAcceptingRun, PMCExpert, build_rpa, synthesize
+from ..planning import NoAcceptingRun, PMCExpert, build_rpa, synthesize
 from ..explicit.ts import TransitionSystem
 from .common import EvalHook, TrainResult, episode_log, linear_schedule
 from .dqn import ReplayBuffer, fast_math, greedy_table, make_learner

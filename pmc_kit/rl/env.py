@@ -31,8 +31,12 @@ Actions are the distinct action names of the model's choices, in the order of
 ``model.action_names`` (``env.action_names``).  An action that is not enabled in
 the current state behaves like that state's first choice; ``info["action_mask"]``
 says which actions are enabled, and all agents of :mod:`pmc_kit.rl` only pick
-enabled actions.  ``info`` also carries ``s``, ``q`` and ``x = s * Q + q`` (the
-tabular index, which agents use to look encodings up without copying).
+enabled actions.  ``info`` also carries ``s``, ``q`` and ``x = s * Q + q``, the
+product state's number in the complete :class:`~pmc_kit.checker.product.PairIndex`
+(``env.pairs``: every pair, so that a reset may start anywhere), the tabular index
+that agents use to look encodings up without copying.  The letters read, and so the
+product steps, are those of :func:`~pmc_kit.checker.product.state_letters`, as in
+the checker's product.
 
 ``ProductEnv`` is a ``gymnasium.Env`` when gymnasium is installed (the ``rl``
 extra); without it, it is a plain class with the same methods and the same random
@@ -48,7 +52,7 @@ from typing import Literal
 import numpy as np
 
 from ..automata.emptiness import nonempty_states
-from ..checker.product import state_letters
+from ..checker.product import PairIndex, state_letters
 from ..errors import ModelError
 from ..explicit.mdp import SparseMDP
 
@@ -182,6 +186,7 @@ class ProductEnv(_EnvBase):
         self.Q = dra.num_states
         self.delta = np.asarray(dra.delta, np.int64)
         self.letters = state_letters(model, dra.aps, labels)
+        self.pairs = PairIndex.complete(self.n, self.Q)
         self.accepting, self.fin, self.rejecting = dra_state_kinds(dra)
         self.action_names, self.choice_table = _action_table(model)
         self.num_actions = len(self.action_names)
@@ -216,12 +221,13 @@ class ProductEnv(_EnvBase):
     def _encoding_table(self) -> np.ndarray:
         n, Q = self.n, self.Q
         eye_q = np.eye(Q, dtype=np.float32)
+        ps, pq = self.pairs.orig_s, self.pairs.orig_q
         if self.encoding == "onehot":
             d = n + Q
             t = np.zeros((n * Q, d), np.float32)
             idx = np.arange(n * Q)
-            t[idx, idx // Q] = 1.0
-            t[idx, n + idx % Q] = 1.0
+            t[idx, ps] = 1.0
+            t[idx, n + pq] = 1.0
             return t
         v = self.model.valuations
         if v is None or not self.model.variables:
@@ -229,12 +235,12 @@ class ProductEnv(_EnvBase):
         v = v.astype(np.float64)
         lo, hi = v.min(axis=0), v.max(axis=0)
         z = (v - lo) / np.where(hi > lo, hi - lo, 1.0)
-        t = np.concatenate([np.repeat(z, Q, axis=0), np.tile(eye_q, (n, 1))], axis=1)
+        t = np.concatenate([z[ps], eye_q[pq]], axis=1)
         return t.astype(np.float32)
 
     def encode(self, s: int, q: int) -> np.ndarray:
         """The observation of product state ``(s, q)``."""
-        return self.table[int(s) * self.Q + int(q)].copy()
+        return self.table[self.pairs.index(s, q)].copy()
 
     def initial_q(self, s: int) -> int:
         return int(self.delta[self.dra.init, self.letters[int(s)]])
@@ -245,7 +251,7 @@ class ProductEnv(_EnvBase):
         return self._s, self._q
 
     def _info(self) -> dict:
-        return {"s": self._s, "q": self._q, "x": self._s * self.Q + self._q,
+        return {"s": self._s, "q": self._q, "x": self.pairs.index(self._s, self._q),
                 "action_mask": self.mask[self._s].copy()}
 
     # -- Gymnasium API ----------------------------------------------------------
@@ -290,4 +296,4 @@ class ProductEnv(_EnvBase):
 
     def mask_x(self) -> np.ndarray:
         """``bool[n * Q, k]``: enabled actions of every product index ``x = s * Q + q``."""
-        return np.repeat(self.mask, self.Q, axis=0)
+        return self.mask[self.pairs.orig_s]

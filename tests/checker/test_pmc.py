@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from pmc_kit.automata import translate
-from pmc_kit.checker.pmc import (NoAcceptingRun, PMCExpert, build_rpa, letters_formula,
+from pmc_kit.planning import (NoAcceptingRun, PMCExpert, build_rpa, letters_formula,
                                  synthesize, unique)
 from pmc_kit.explicit.ts import TransitionSystem
 from pmc_kit.ltl import holds, parse_ltl

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from pmc_kit.checker.pmc import PMCExpert, build_rpa, synthesize
+from pmc_kit.planning import PMCExpert, build_rpa, synthesize
 from pmc_kit.explicit.ts import TransitionSystem
 from pmc_kit.rl.common import translate_formula
 from pmc_kit.rl.diql import pmc_initialise

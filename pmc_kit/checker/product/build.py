@@ -19,96 +19,22 @@ the model whose memory is the automaton state.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from typing import Mapping
 
 import numpy as np
 
-from .._arrays import unique
-from ..errors import ModelError
-from ..explicit.mdp import SparseMDP
-from .graph import concat_ranges, seed_state_graph, structure
+from ..._arrays import unique
+from ...automata.dra import DRA
+from ...explicit.mdp import SparseMDP
+from ..graph import concat_ranges, seed_state_graph, structure
+from .letters import state_letters
+from .model import Product, product_labels
 
-__all__ = ["Product", "build_product", "state_letters"]
+__all__ = ["build_product"]
 
 #: Above this many (state, automaton state) codes the visited set is a sorted array
 #: instead of a dense index table.
 _DENSE_LIMIT = 60_000_000
-
-
-def state_letters(model, aps, labels: Mapping[str, np.ndarray] | None = None) -> np.ndarray:
-    """``int64[n]``: the letter (bitmask over ``aps``) of every model state.
-
-    ``labels`` adds or overrides label masks (e.g. APs defined by expressions).
-    An AP that is not a label raises :class:`ModelError` listing the labels.
-    """
-    n = model.num_states if hasattr(model, "num_states") else model.num_regions
-    known = dict(model.labels)
-    if labels:
-        known.update(labels)
-    missing = [a for a in aps if a not in known]
-    if missing:
-        names = ", ".join(repr(x) for x in sorted(known)) or "none"
-        which = ", ".join(repr(m) for m in missing)
-        raise ModelError(f"unknown label{'s' if len(missing) > 1 else ''} {which} in the formula; "
-                         f"the model has the labels {names}")
-    letters = np.zeros(n, np.int64)
-    for i, a in enumerate(aps):
-        m = np.asarray(known[a], dtype=bool)
-        if m.shape != (n,):
-            raise ModelError(f"label {a!r}: mask has shape {m.shape}, expected ({n},)")
-        letters |= m.astype(np.int64) << i
-    return letters
-
-
-@dataclass(frozen=True, eq=False)
-class Product:
-    """A product MDP ``model x dra`` over its reachable part.
-
-    Attributes
-    ----------
-    mdp : SparseMDP
-        The product in Storm's layout; its ``initial`` states are the product's.
-    model, dra
-        The factors.
-    orig_s, orig_q : int32[N]
-        Model state and automaton state of each product state.
-    orig_choice : int64[C]
-        The model choice that each product choice copies.
-    fin, inf : bool[p, N]
-        The Rabin pairs lifted to product states.
-    letters : int64[n]
-        The letter of each model state.
-    """
-
-    mdp: SparseMDP
-    model: SparseMDP
-    dra: object
-    orig_s: np.ndarray
-    orig_q: np.ndarray
-    orig_choice: np.ndarray
-    fin: np.ndarray
-    inf: np.ndarray
-    letters: np.ndarray
-
-    @property
-    def num_states(self) -> int:
-        return self.mdp.num_states
-
-    @property
-    def num_choices(self) -> int:
-        return self.mdp.num_choices
-
-    def index(self, s: int, q: int) -> int:
-        """The product state of ``(s, q)``, or -1 if it is not reachable."""
-        Q = self.dra.num_states
-        codes = self.orig_s.astype(np.int64) * Q + self.orig_q
-        key = int(s) * Q + int(q)
-        hit = np.flatnonzero(codes == key)
-        return int(hit[0]) if hit.size else -1
-
-    def initial_pairs(self) -> list[tuple[int, int]]:
-        return [(int(self.orig_s[p]), int(self.orig_q[p])) for p in self.mdp.initial]
 
 
 #: Above this many edges of the (deduplicated) graph over all (state, automaton state)
@@ -140,7 +66,7 @@ def _pair_graph(ptr0, succ0, lsucc, delta, n, Q, init_codes):
 
 def _reachable_layered(ptr0, succ0, letters, delta, n, Q, init_codes, max_states):
     """Sorted reachable codes, explored layer by layer (for graphs too large for one search)."""
-    from ..errors import LimitExceeded
+    from ...errors import LimitExceeded
 
     total = n * Q
     dense = total <= _DENSE_LIMIT
@@ -171,7 +97,7 @@ def _reachable_layered(ptr0, succ0, letters, delta, n, Q, init_codes, max_states
     return np.flatnonzero(seen) if dense else visited
 
 
-def build_product(model: SparseMDP, dra, *, labels: Mapping[str, np.ndarray] | None = None,
+def build_product(model: SparseMDP, dra: DRA, *, labels: Mapping[str, np.ndarray] | None = None,
                   max_states: int | None = None) -> Product:
     """Build the reachable product of ``model`` with the DRA ``dra``.
 
@@ -198,7 +124,7 @@ def build_product(model: SparseMDP, dra, *, labels: Mapping[str, np.ndarray] | N
     """
     from scipy.sparse.csgraph import breadth_first_order
 
-    from ..errors import LimitExceeded
+    from ...errors import LimitExceeded
 
     letters = state_letters(model, dra.aps, labels)
     delta = np.asarray(dra.delta)
@@ -305,11 +231,14 @@ def build_product(model: SparseMDP, dra, *, labels: Mapping[str, np.ndarray] | N
     # the arrays were made here for the product: hand them over without copies
     mdp = SparseMDP._adopt(rg, rs, col, prob, model.choice_action[orig_choice],
                            model.action_names, {}, init, model.kind, validate=False)
+    orig_s = s_all.astype(np.int32)
+    # the model's labels lifted, the Rabin sets and ``acc``, each made on first use
+    object.__setattr__(mdp, "labels", product_labels(mdp, model, dra, orig_s, q32, fin, inf))
     if G is not None:
         # the product's state graph without duplicates: the rows of the pair graph
         rows = concat_ranges(G.indptr[codes], G.indptr[codes + 1], G.indices.dtype)
         gptr = np.zeros(N + 1, np.int64)
         np.cumsum(np.diff(G.indptr)[codes], out=gptr[1:])
         seed_state_graph(mdp, gptr, lookup(G.indices[rows]).astype(np.int32, copy=False))
-    return Product(mdp=mdp, model=model, dra=dra, orig_s=s_all.astype(np.int32), orig_q=q32,
+    return Product(mdp=mdp, model=model, dra=dra, orig_s=orig_s, orig_q=q32,
                    orig_choice=orig_choice, fin=fin, inf=inf, letters=letters)
