@@ -156,6 +156,13 @@ class DRA:
         """Number of distinct ``(source, target)`` pairs (as Spot counts edges)."""
         return int(table_edges(self.delta)[0].size)
 
+    def to_networkx(self):
+        """The automaton as a ``networkx.DiGraph``: one edge per pair of states with the ``letters`` and the ``guard``
+        between them
+        (see :mod:`pmc_kit.automata.nxgraph`)."""
+        from .nxgraph import dra_to_networkx
+        return dra_to_networkx(self)
+
     def __repr__(self) -> str:
         return (f"DRA(aps={self.aps!r}, states={self.num_states}, "
                 f"pairs={self.num_pairs}, init={self.init})")

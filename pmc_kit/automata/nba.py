@@ -65,6 +65,12 @@ class NBA:
         self.num_acc = int(num_acc)
         self.name = name
 
+    def to_networkx(self):
+        """The automaton as a ``networkx.MultiDiGraph``: one edge per automaton edge with ``letters``, ``guard`` and ``acc``
+        (see :mod:`pmc_kit.automata.nxgraph`)."""
+        from .nxgraph import nba_to_networkx
+        return nba_to_networkx(self)
+
     def __repr__(self) -> str:
         return (f"NBA(aps={self.aps!r}, states={self.num_states}, init={self.init}, "
                 f"acc={self.num_acc}, edges={self.num_edges()})")

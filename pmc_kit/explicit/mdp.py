@@ -159,7 +159,7 @@ class SparseMDP:
 
     def to_networkx(self):
         """The model as a ``networkx.MultiDiGraph``: states as nodes, one edge per choice
-        and successor (see :mod:`pmc_kit.explicit.graphs` for the attributes).
+        and successor (see :mod:`pmc_kit.explicit.nxgraph` for the attributes).
 
         Returns
         -------
@@ -177,7 +177,7 @@ class SparseMDP:
         >>> sorted((d["action"], d["prob"]) for _, _, d in g.out_edges(0, data=True))
         [('a', 0.5), ('a', 0.5), ('b', 1.0)]
         """
-        from .graphs import model_to_networkx
+        from .nxgraph import model_to_networkx
         return model_to_networkx(self)
 
     # -- validation ----------------------------------------------------------

@@ -210,7 +210,7 @@ class Product:
         >>> g.number_of_nodes() == p.num_states, g.nodes[p.index(12, 1)]["labels"][:2]
         (True, ('acc', 'done'))
         """
-        from ...explicit.graphs import model_to_networkx
+        from ...explicit.nxgraph import model_to_networkx
         g = model_to_networkx(self.mdp, node_name=self.state_name)
         for p, (s, q) in enumerate(zip(self.orig_s.tolist(), self.orig_q.tolist())):
             g.nodes[p]["s"], g.nodes[p]["q"] = s, q
