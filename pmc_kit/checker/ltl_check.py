@@ -177,14 +177,16 @@ def _translate(formula):
     return translate(formula)
 
 
-def check(model: SparseMDP, formula, *, maximize: bool = True, method: Method = "topological",
-          precision: float = DEFAULT_PRECISION, scheduler: bool = True,
+def check(model: SparseMDP | Product, formula, *, maximize: bool = True,
+          method: Method = "topological", precision: float = DEFAULT_PRECISION, scheduler: bool = True,
           labels: Mapping[str, np.ndarray] | None = None, dra=None) -> CheckResult:
     """``Pmax`` or ``Pmin`` of an LTL formula on an MDP, or its probability on a DTMC.
 
     Parameters
     ----------
-    model : SparseMDP
+    model : SparseMDP or Product
+        A model, or a product (whose labels include ``acc``, the Rabin sets
+        ``fin_i``/``inf_i`` and the lifted labels of its model).
     formula : Formula or str
         LTL over the model's label names (Spot syntax when a string).
     maximize : bool

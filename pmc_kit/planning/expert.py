@@ -35,7 +35,25 @@ def letters_between(dra, q: int, q_hat: int, allowed: np.ndarray | None = None) 
 
 
 def letters_formula(dra, letters: np.ndarray):
-    """The Boolean formula ``OR L`` over the automaton's APs (each letter a full cube)."""
+    """The Boolean formula ``OR L`` over the automaton's APs (each letter a full cube).
+
+    Parameters
+    ----------
+    dra : DRA
+    letters : bool[2^k]
+        The letter set ``L`` (e.g. from :func:`letters_between`).
+
+    Returns
+    -------
+    Formula
+
+    Examples
+    --------
+    >>> from pmc_kit.automata import translate
+    >>> d = translate("G F a & G F b")
+    >>> print(letters_formula(d, letters_between(d, 0, 1)))
+    a & !b
+    """
     from ..ltl import FALSE, And, Ap, Not, Or
     aps = [Ap(a) for a in dra.aps]
     cubes = []
@@ -71,6 +89,19 @@ class PMCExpert:
     input index, or ``None`` when the paper's expert would act at random (``q`` not
     on the sequence, or no region with a suitable label reachable) and when there is
     nothing to steer (every letter moves ``q`` to ``q_hat``, so ``phi'`` is true).
+
+    Examples
+    --------
+    >>> from pmc_kit.explicit import GridWorld
+    >>> from pmc_kit.explicit.ts import TransitionSystem
+    >>> from pmc_kit.automata import translate
+    >>> from pmc_kit.checker.product import build_rpa
+    >>> from pmc_kit.planning import synthesize
+    >>> g = GridWorld(4, 1, labels={"a": [(3, 0)], "b": [(0, 0)]}, start=(1, 0)).build()
+    >>> ts, d = TransitionSystem.from_mdp(g), translate("G F a & G F b")
+    >>> e = PMCExpert(ts, d, synthesize(build_rpa(ts, d)).rabin_sequence())
+    >>> e.q_hat(0), ts.input_names[e.action(1, 0)], e.action(1, 0) == e.action_literal(1, 0)
+    (1, 'RIGHT', True)
     """
 
     def __init__(self, ts: TransitionSystem, dra, sequence: tuple[Sequence[int], Sequence[int]],

@@ -48,7 +48,21 @@ __all__ = ["AcceptingRun", "synthesize", "rabin_sequence", "unique"]
 
 
 def unique(seq: Sequence[int]) -> list[int]:
-    """Algorithm 3: drop consecutive repetitions (``[1, 1, 2, 1] -> [1, 2, 1]``)."""
+    """Algorithm 3: drop consecutive repetitions.
+
+    Parameters
+    ----------
+    seq : sequence of int
+
+    Returns
+    -------
+    list of int
+
+    Examples
+    --------
+    >>> unique([1, 1, 2, 1])
+    [1, 2, 1]
+    """
     out: list[int] = []
     for x in seq:
         if not out or out[-1] != x:
@@ -160,7 +174,38 @@ def _to_target(rpa: ProductAutomaton, seeds: np.ndarray, seed_values: np.ndarray
 def synthesize(rpa: ProductAutomaton, *, beta: float = 1.0) -> AcceptingRun:
     """An optimal accepting run of ``rpa`` (minimal prefix cost + beta * cycle cost).
 
-    Raises :class:`NoAcceptingRun` with the reason when there is none.
+    Parameters
+    ----------
+    rpa : ProductAutomaton
+        A Rabin product automaton (:func:`~pmc_kit.checker.product.build_rpa`).
+    beta : float
+        The weight of the cycle's cost (non-negative).
+
+    Returns
+    -------
+    AcceptingRun
+        Ties are broken canonically (smallest input, then smallest successor).
+
+    Raises
+    ------
+    NoAcceptingRun
+        With the reason, when there is no accepting run.
+
+    Examples
+    --------
+    Patrol both ends of a 4 x 1 corridor, starting in its second cell:
+
+    >>> from pmc_kit.explicit import GridWorld
+    >>> from pmc_kit.explicit.ts import TransitionSystem
+    >>> from pmc_kit.automata import translate
+    >>> from pmc_kit.checker.product import build_rpa
+    >>> g = GridWorld(4, 1, labels={"a": [(3, 0)], "b": [(0, 0)]}, start=(1, 0)).build()
+    >>> ts = TransitionSystem.from_mdp(g)
+    >>> run = synthesize(build_rpa(ts, translate("G F a & G F b")))
+    >>> run.regions(), run.cost
+    (([1, 2, 3, 2, 1], [0, 1, 2, 3, 2, 1]), 11.0)
+    >>> [ts.input_names[u] for u in run.cycle_actions]
+    ['RIGHT', 'RIGHT', 'RIGHT', 'LEFT', 'LEFT', 'LEFT']
     """
     if not beta >= 0:
         raise ValueError(f"beta must be non-negative, got {beta = }")
@@ -240,7 +285,17 @@ def synthesize(rpa: ProductAutomaton, *, beta: float = 1.0) -> AcceptingRun:
 
 
 def rabin_sequence(run: AcceptingRun) -> tuple[list[int], list[int]]:
-    """The optimal Rabin sequence ``omega*|Q`` as ``(prefix part, cyclic suffix part)``."""
+    """The optimal Rabin sequence ``omega*|Q`` as ``(prefix part, cyclic suffix part)``.
+
+    Parameters
+    ----------
+    run : AcceptingRun
+
+    Returns
+    -------
+    (list of int, list of int)
+        ``Unique`` of the automaton states along the prefix and along the cycle.
+    """
     return run.rabin_sequence()
 
 

@@ -15,6 +15,8 @@ import numpy as np
 
 __all__ = ["PairIndex", "DENSE_LIMIT"]
 
+_INTS = (int, np.integer)
+
 #: Above this many pairs ``n * Q`` the lookup table is replaced by a binary search.
 DENSE_LIMIT = 60_000_000
 
@@ -121,13 +123,13 @@ class PairIndex:
         IndexError
             If some ``s`` or ``q`` is out of range of its factor.
         """
-        if np.ndim(s) == 0 and np.ndim(q) == 0:
+        if isinstance(s, _INTS) and isinstance(q, _INTS):
             s, q = int(s), int(q)
             if not (0 <= s < self.n and 0 <= q < self.Q):
                 raise IndexError(f"pair ({s}, {q}) out of range of {self.n} x {self.Q}")
             if self._complete:
                 return s * self.Q + q
-            t = self._lookup()
+            t = self._table if self._table is not None else self._lookup()
             if t is not None:
                 return int(t[q * self.n + s])
             return int(self._search(np.array([q * self.n + s], np.int64))[0])
