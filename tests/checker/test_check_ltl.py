@@ -206,7 +206,7 @@ def test_differential_against_storm(tmp_path):
 
 def test_product_search_paths_agree(monkeypatch):
     """The one-shot breadth-first search and the layer-by-layer search number alike."""
-    import pmc_kit.checker.product as P
+    import pmc_kit.checker.product.build as P
     rng = random.Random(23)
     for _ in range(60):
         m = random_model(rng, max_states=9)
@@ -224,6 +224,7 @@ def test_cycle_filter_keeps_every_accepting_component(monkeypatch):
     """Restricting the end-component search to automaton states on a cycle through Inf
     avoiding Fin gives the same accepting states and counts as searching all non-Fin states."""
     import pmc_kit.checker.ltl_check as L
+    import pmc_kit.checker.product.accepting as A
     rng = random.Random(41)
     nontrivial = 0
     for i in range(150):
@@ -233,9 +234,10 @@ def test_cycle_filter_keeps_every_accepting_component(monkeypatch):
         p = build_product(m, d)
         acc, count, _ = L.accepting_components(p)
         with monkeypatch.context() as mp:
-            mp.setattr(L, "accepting_cycle_states", lambda dra, j: ~np.asarray(dra.fin[j], bool))
-            acc0, count0, _ = L.accepting_components(p)
+            mp.setattr(A, "accepting_cycle_states", lambda dra, j: ~np.asarray(dra.fin[j], bool))
+            # a fresh product: the components of p are kept with it
+            acc0, count0, _ = L.accepting_components(build_product(m, d))
         assert np.array_equal(acc, acc0) and count == count0
         nontrivial += bool((~np.asarray(d.fin, bool)).sum()
-                           > L.accepting_cycle_states(d, 0).sum()) if d.fin.shape[0] else 0
+                           > A.accepting_cycle_states(d, 0).sum()) if d.fin.shape[0] else 0
     assert nontrivial > 10  # the filter did remove automaton states in many cases

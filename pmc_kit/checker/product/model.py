@@ -25,6 +25,7 @@ from functools import cached_property
 import numpy as np
 
 from ...automata.dra import DRA
+from ...errors import ModelError
 from ...explicit.labels import LazyLabels
 from ...explicit.mdp import SparseMDP
 from .accepting import AcceptingComponents, find_accepting_components
@@ -76,7 +77,13 @@ def product_labels(mdp: SparseMDP, model, dra, orig_s: np.ndarray, orig_q: np.nd
     for i in range(fin.shape[0]):
         makers[f"fin_{i}"] = (lambda i=i: fin[i])
         makers[f"inf_{i}"] = (lambda i=i: inf[i])
-    makers["acc"] = lambda: find_accepting_components(ref(), dra, orig_q, inf).states
+    def acc():
+        product_mdp = ref()
+        if product_mdp is None:
+            raise ModelError("the label 'acc' belongs to a product that no longer exists")
+        return find_accepting_components(product_mdp, dra, orig_q, inf).states
+
+    makers["acc"] = acc
     return LazyLabels(N, makers)
 
 
