@@ -18,7 +18,7 @@ ONLY_IN = {
     "torch": {"rl/"},
     "gymnasium": {"rl/"},
     "matplotlib": {"rl/", "bench/"},
-    "click": {"cli.py"},
+    "click": {"cli/"},
     "ray": {"rl/"},
 }
 

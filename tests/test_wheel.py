@@ -25,7 +25,7 @@ def wheel(tmp_path_factory):
 def test_wheel_contains_grammars(wheel):
     names = zipfile.ZipFile(wheel).namelist()
     assert "pmc_kit/grammars/ltl.lark" in names
-    assert "pmc_kit/cli.py" in names
+    assert "pmc_kit/cli/__init__.py" in names and "pmc_kit/cli/__main__.py" in names
 
 
 def test_installed_wheel_parses(wheel, tmp_path):

@@ -82,6 +82,27 @@ class CheckResult:
     seconds : dict
         Time per phase: ``translate``, ``product``, ``mec``, ``solve`` (and ``scheduler``
         when one was computed).
+    query : ``"Pmax"``, ``"Pmin"`` or ``"P"``
+        What :attr:`value` is: ``P`` on a DTMC, else ``Pmax`` or ``Pmin``.
+
+    Besides the fields: :attr:`model` (the model checked), :attr:`exact` and
+    :attr:`accuracy` (how precise the value is), :meth:`sizes` (of the model, the
+    automaton and the product), :meth:`as_dict` (what ``pmckit check --json``
+    prints) and :meth:`policy` (the optimal scheduler as a policy object, for
+    :func:`~pmc_kit.checker.policy.verify_policy` and
+    :func:`~pmc_kit.checker.policy_file.write_policy`).
+
+    Examples
+    --------
+    >>> from pmc_kit.prism import load_prism
+    >>> res = check(load_prism("models/die.prism"), 'F "six"')
+    >>> res.query, round(res.value, 10), res.exact, res.bound < 1e-10
+    ('P', 0.1666666667, False, True)
+    >>> res.sizes()["automaton"], res.sizes()["product"]
+    ({'states': 2, 'pairs': 1}, {'states': 13, 'choices': 13})
+    >>> sorted(res.as_dict())  # doctest: +NORMALIZE_WHITESPACE
+    ['accepting_components', 'automaton', 'bound', 'method', 'model', 'product', 'query',
+     'seconds', 'value']
     """
 
     value: float
@@ -99,6 +120,24 @@ class CheckResult:
     formula: object = None
     seconds: dict = field(default_factory=dict)
     method: str = ""
+    query: str = ""
+
+    def __post_init__(self) -> None:
+        if not self.query:
+            self.query = ("P" if self.product.model.kind == "dtmc"
+                          else "Pmax" if self.maximize else "Pmin")
+
+    @property
+    def model(self) -> SparseMDP:
+        """The model checked."""
+        return self.product.model
+
+    @property
+    def exact(self) -> bool:
+        """Whether :attr:`value` is exact (decided by graph algorithms or in one exact
+        pass, or by a linear solve up to its floating-point rounding) rather than
+        within the sound bounds :attr:`lower` and :attr:`upper`."""
+        return not self.bound
 
     @property
     def accuracy(self) -> str:
@@ -122,6 +161,47 @@ class CheckResult:
             "product": {"states": p.num_states, "choices": p.num_choices},
             "accepting_components": self.num_accepting_components,
         }
+
+    def as_dict(self) -> dict:
+        """The result as JSON-ready data, as ``pmckit check --json`` prints it:
+        ``value``, ``bound``, the sizes (``model``, ``automaton``, ``product``,
+        ``accepting_components``), ``seconds`` per phase, ``query``, ``method`` and,
+        with several initial states, ``value_max``."""
+        sizes = self.sizes()
+        d = {"value": self.value, "bound": self.bound, "model": sizes["model"],
+             "automaton": sizes["automaton"], "product": sizes["product"],
+             "accepting_components": sizes["accepting_components"],
+             "seconds": {k: round(v, 6) for k, v in self.seconds.items()},
+             "query": self.query, "method": self.method}
+        if len(self.initial_values) > 1:
+            d["value_max"] = self.value_max
+        return d
+
+    def policy(self, formula: str | None = None):
+        """The optimal scheduler as a policy object (a
+        :class:`~pmc_kit.checker.product_policy.ProductPolicy`): its memory is the
+        product's automaton, it records ``formula`` (default: the formula checked) and
+        :attr:`query`, and :func:`~pmc_kit.checker.policy.verify_policy` and
+        :func:`~pmc_kit.checker.policy_file.write_policy` take it.
+
+        Examples
+        --------
+        >>> from pmc_kit.prism import load_prism
+        >>> from pmc_kit.checker.policy import verify_policy
+        >>> m = load_prism("models/grid10.prism")
+        >>> pol = check(m, "!C U (A & (!C U T))").policy()
+        >>> pol.query, pol.formula, pol.automaton.num_states
+        ('Pmax', '!C U (A & (!C U T))', 4)
+        >>> r = verify_policy(m, "!C U (A & (!C U T))", pol)
+        >>> round(r.value, 6) == round(r.optimum, 6), r.how
+        (True, 'same language')
+        """
+        if self.scheduler is None:
+            raise ValueError("check() was called with scheduler=False")
+        from .product_policy import ProductPolicy
+        return ProductPolicy.of(self.product, self.scheduler,
+                                formula=str(self.formula) if formula is None else formula,
+                                query=self.query)
 
     def model_scheduler(self) -> dict[tuple[int, int], int]:
         """``{(model state, automaton state): model choice}`` for every reachable product state."""

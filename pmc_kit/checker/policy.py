@@ -9,7 +9,10 @@ A *policy* can be given as
 * a dict ``{(s, q): action}`` or a callable ``policy(s, q) -> action``, where ``q`` is
   a state of the formula's automaton, or of ``dra`` when it is given;
 * a memoryless policy: a dict ``{s: action}`` or a sequence of one action per model
-  state.
+  state;
+* the path of a policy file (``pmckit check --scheduler`` or ``pmckit learn -o``), read
+  by :func:`read_policy`; a step-dependent scheduler file (of a step-bounded property)
+  is verified by :func:`~pmc_kit.checker.step_verify.verify_step_policy`.
 
 An action is an action name (``"up"``) or a global choice index (``int``).
 
@@ -23,6 +26,7 @@ or ``Pmin``) is printed beside it.
 
 from __future__ import annotations
 
+import os
 from dataclasses import dataclass
 from typing import Mapping, Sequence
 
@@ -131,9 +135,15 @@ def verify_policy(model: SparseMDP, formula, policy, *, optimum: bool = True,
     model : SparseMDP
     formula : Formula or str
         LTL over the model's labels (and ``labels``).
-    policy : FiniteMemoryPolicy, dict, callable or sequence
-        See the module docstring.  A policy's memory may be any automaton: a
-        scheduler made for one formula can be verified against another.
+    policy : FiniteMemoryPolicy, dict, callable, sequence or path
+        The policy of :meth:`CheckResult.policy()
+        <pmc_kit.checker.ltl_check.CheckResult.policy>` or any
+        :class:`FiniteMemoryPolicy`; a dict ``{(s, q): action}`` or a callable
+        ``policy(s, q) -> action`` (an action name or a global choice index; ``q`` a
+        state of the formula's automaton, or of ``dra``); a memoryless dict ``{s:
+        action}`` or sequence; or a policy file (see the module docstring).  A
+        policy's memory may be any automaton: a scheduler made for one formula can be
+        verified against another.
     optimum : bool
         Also compute the optimum, ``Pmax`` or ``Pmin`` (see ``maximize``).
     maximize : bool, optional
@@ -162,7 +172,10 @@ def verify_policy(model: SparseMDP, formula, policy, *, optimum: bool = True,
     Returns
     -------
     PolicyResult
-        ``.value``, ``.optimum``, ``.query``, the product and the policy's choices on it.
+        ``.value``, ``.optimum``, ``.query``, the product and the policy's choices on
+        it (for a step-dependent scheduler file: a
+        :class:`~pmc_kit.checker.step_verify.StepPolicyResult`, with ``.value`` and
+        ``.optimum`` too).
 
     Examples
     --------
@@ -184,10 +197,44 @@ def verify_policy(model: SparseMDP, formula, policy, *, optimum: bool = True,
     >>> r = verify_policy(m, "F bad", pol)
     >>> round(r.value, 4), r.how
     (0.1, 'composed')
+
+    The policy of a check, a dict and a callable on a PRISM model (``q`` is a state of
+    the formula's automaton; a callable may answer with a name or a choice index):
+
+    >>> from pmc_kit.prism import load_prism
+    >>> grid = load_prism("models/grid10.prism")
+    >>> verify_policy(grid, "F T", check(grid, "F T").policy()).summary()
+    'policy 1.0000, Pmax 1.0000, 100.0%'
+
+    Under the noise every cell is entered almost surely whatever the robot does, so
+    always going up avoids the obstacles ``C`` with probability 0 and reaches ``T``
+    with probability 1:
+
+    >>> verify_policy(grid, "G !C", {(s, q): "UP" for s in range(100) for q in range(2)},
+    ...               optimum=False).value
+    0.0
+    >>> first = lambda s, q: int(grid.row_group_start[s])   # the first choice everywhere
+    >>> round(verify_policy(grid, "F T", first).value, 4)
+    1.0
     """
     from ..ltl import parse_ltl
     from .ltl_check import check
 
+    if isinstance(policy, (str, os.PathLike)):
+        path = os.fspath(policy)
+        from .step_scheduler import is_step_scheduler_file
+        if is_step_scheduler_file(path):
+            from ..errors import OptionError
+            from .step_verify import verify_step_policy
+            for name, given in (("horizon", horizon), ("reward", reward)):
+                if given is not None:
+                    raise OptionError(f"{name} does not apply to a step-dependent scheduler "
+                                      f"({path})")
+            phi = parse_ltl(formula) if isinstance(formula, str) else formula
+            return verify_step_policy(model, phi, path, formula=str(formula), labels=labels,
+                                      maximize=maximize)
+        policy = read_policy(path, model)
+        labels = memory_labels(model, policy, labels)
     phi = parse_ltl(formula) if isinstance(formula, str) else formula
     if model.kind == "dtmc":
         query, maximize = "P", True

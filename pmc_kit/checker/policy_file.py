@@ -47,7 +47,7 @@ from .memory import ChoiceTable, FiniteMemoryPolicy, action_error, resolve_actio
 from .product import Product
 
 __all__ = ["SCHEDULER_FORMAT", "POLICY_FORMAT", "FORMAT_VERSION", "QUERIES", "memory_field",
-           "scheduler_rows", "write_scheduler", "read_policy"]
+           "scheduler_rows", "write_scheduler", "write_policy", "read_policy"]
 
 SCHEDULER_FORMAT = "pmc_kit-scheduler"
 POLICY_FORMAT = "pmc_kit-policy"
@@ -116,6 +116,31 @@ def write_scheduler(path: str, product: Product, choices: np.ndarray, *, formula
     else:
         raise ValueError(f"fmt: got {fmt!r}, expected one of ('json', 'csv')")
     atomic_write(path, text)
+
+
+def write_policy(path: str, policy, *, fmt: str | None = None) -> None:
+    """Write the policy of :meth:`CheckResult.policy()
+    <pmc_kit.checker.ltl_check.CheckResult.policy>` as a scheduler file (JSON, or CSV
+    for ``.csv`` or ``fmt="csv"``), atomically, with the formula and query it records.
+
+    Examples
+    --------
+    >>> import os, tempfile
+    >>> from pmc_kit.prism import load_prism
+    >>> from pmc_kit.checker.ltl_check import check
+    >>> m = load_prism("models/grid10.prism")
+    >>> path = os.path.join(tempfile.mkdtemp(), "s.json")
+    >>> write_policy(path, check(m, "F T").policy())
+    >>> pol = read_policy(path, m)
+    >>> pol.formula, pol.query, pol.automaton.num_states
+    ('F T', 'Pmax', 2)
+    """
+    product = getattr(policy, "product", None)
+    if product is None or getattr(policy, "choices", None) is None:
+        raise TypeError("write_policy() takes the policy of CheckResult.policy() (a "
+                        f"ProductPolicy), got {type(policy).__name__}")
+    write_scheduler(path, product, policy.choices, formula=policy.formula or "",
+                    query=policy.query or "Pmax", fmt=fmt)
 
 
 # -- reading -----------------------------------------------------------------------

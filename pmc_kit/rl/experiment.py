@@ -45,7 +45,6 @@ import csv
 import io
 import json
 import os
-import sys
 import time
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from dataclasses import dataclass, field
@@ -61,8 +60,8 @@ from .env import ProductEnv, RewardConfig
 from .evaluate import Evaluation, Evaluator
 from .methods import METHODS, load_method, make_args
 
-__all__ = ["METHODS", "LearnResult", "learn", "run_experiment", "load_config",
-           "steps_to_fraction", "make_args"]
+__all__ = ["METHODS", "LearnResult", "learn", "run_experiment", "ExperimentProgress",
+           "load_config", "steps_to_fraction", "make_args"]
 
 
 @dataclass
@@ -231,57 +230,54 @@ def _json_default(o):
     return str(o)
 
 
-class _Progress:
-    """Plain-text progress on stderr (tqdm when installed)."""
+@dataclass(frozen=True)
+class ExperimentProgress:
+    """What :func:`run_experiment` reports to its ``progress`` callback.
 
-    def __init__(self, total_steps: int, total_runs: int, enabled: bool):
-        self.total, self.runs, self.enabled = total_steps, total_runs, enabled
+    ``event`` is ``"start"`` (once, before the first run), ``"update"`` (a run made
+    progress: ``new_steps`` more steps), ``"run_done"`` (a run finished; ``message``
+    sums it up) or ``"close"`` (once, at the end); ``done_runs``/``total_runs`` and
+    ``done_steps``/``total_steps`` count over all runs, ``seconds`` since the start.
+    """
+
+    event: str
+    done_runs: int
+    total_runs: int
+    done_steps: int
+    total_steps: int
+    new_steps: int = 0
+    seconds: float = 0.0
+    message: str = ""
+
+
+class _Progress:
+    """Counts the steps of every run and reports them to a callback (or to nobody)."""
+
+    def __init__(self, total_steps: int, total_runs: int, callback):
+        self.total, self.runs, self.callback = total_steps, total_runs, callback
         self.done_runs = 0
         self.steps: dict = {}
         self.t0 = time.perf_counter()
-        self._last = 0.0
-        self.bar = None
-        if enabled:
-            try:
-                from tqdm import tqdm  # optional
-                self.bar = tqdm(total=total_steps, unit="step", file=sys.stderr)
-            except ImportError:
-                self.bar = None
+        self._report("start")
+
+    def _report(self, event: str, new: int = 0, msg: str = "") -> None:
+        if self.callback is not None:
+            self.callback(ExperimentProgress(
+                event, self.done_runs, self.runs, sum(self.steps.values()), self.total, new,
+                time.perf_counter() - self.t0, msg))
 
     def update(self, key, step):
         old = self.steps.get(key, 0)
         self.steps[key] = max(old, step)
-        if self.bar is not None:
-            self.bar.update(self.steps[key] - old)
-        else:
-            self.show()
+        self._report("update", self.steps[key] - old)
 
     def run_done(self, key, steps, msg=""):
         self.done_runs += 1
         self.update(key, steps)
-        if self.enabled and self.bar is None:
-            self.show(force=True, msg=msg)
-        elif self.bar is not None and msg:
-            self.bar.write(msg)
-
-    def show(self, force=False, msg=""):
-        if not self.enabled:
-            return
-        now = time.perf_counter()
-        if not force and now - self._last < 1.0:
-            return
-        self._last = now
-        done = sum(self.steps.values())
-        pct = 100.0 * done / max(1, self.total)
-        line = (f"[{self.done_runs}/{self.runs} runs] {done}/{self.total} steps "
-                f"({pct:5.1f}%) {now - self.t0:7.1f}s")
-        if msg:
-            line += f"  {msg}"
-        print(line, file=sys.stderr, flush=True)
+        self._report("run_done", 0, msg)
 
     def close(self):
-        if self.bar is not None:
-            self.bar.close()
+        self._report("close")
 
 
 def _aggregate(cfg: dict, results: list[dict]) -> dict:
@@ -329,7 +325,7 @@ def _summary_csv(agg: dict) -> str:
 
 
 def run_experiment(config_path, *, backend: str = "process", workers: int | None = None,
-                   out_dir="results", progress: bool = True, methods=None, seeds=None,
+                   out_dir="results", progress=None, methods=None, seeds=None,
                    steps: int | None = None) -> dict:
     """Run every (method, seed) of a TOML config in parallel; returns the summary dict.
 
@@ -343,8 +339,10 @@ def run_experiment(config_path, *, backend: str = "process", workers: int | None
         Parallel processes (default: ``min(os.cpu_count(), runs)``).
     out_dir : path
         Results go to ``out_dir/<name>/``.
-    progress : bool
-        Print progress to stderr.
+    progress : callable, optional
+        Called with an :class:`ExperimentProgress` as the runs advance (``False``:
+        none; this module prints nothing, ``pmckit experiment`` shows them on a
+        terminal).
     methods, seeds, steps : optional overrides of the config's values.
 
     Returns
@@ -352,6 +350,10 @@ def run_experiment(config_path, *, backend: str = "process", workers: int | None
     dict
         The contents of ``summary.json``, plus ``"out"`` (the output folder).
     """
+    if progress is False:
+        progress = None
+    if progress is not None and not callable(progress):
+        raise TypeError(f"progress: expected a callable or None, got {progress!r}")
     cfg = check_overrides(load_config(config_path), methods=methods, seeds=seeds, steps=steps)
     if backend not in ("process", "serial", "ray"):
         raise OptionError(f"backend: got {backend!r}, expected one of ('process', 'serial', 'ray')")
@@ -388,7 +390,7 @@ def _remove_empty(folders: list[Path]) -> None:
             pass
 
 
-def _run_all(cfg: dict, out: Path, backend: str, workers, progress: bool) -> dict:
+def _run_all(cfg: dict, out: Path, backend: str, workers, progress) -> dict:
     specs = []
     for method in cfg["methods"]:
         for i, seed in enumerate(cfg["seeds"]):

@@ -1,0 +1,118 @@
+"""The ``pmckit`` command line.
+
+This package is the only part of pmc_kit that prints or exits.  Every user mistake
+arrives here as a :class:`~pmc_kit.errors.PmcKitError`, or as one of click's usage
+errors (missing argument, bad option value, unknown option), and is printed as
+``error: <message>`` with exit code 2, without a traceback.  Warnings of pmc_kit
+(:class:`~pmc_kit.errors.PmcKitWarning`) are printed as ``warning: <message>``.
+Progress lines go to stderr only when it is a terminal.
+
+The modules: ``options`` (option types), ``printing`` (everything printed: the one
+printer of ``check`` results, tables, JSON, progress lines), and the commands:
+``formulas`` (``ltl``, ``translate``), ``models`` (``info``, ``plan``), ``check``
+(``check``, ``verify``) and ``learn`` (``learn``, ``experiment``).  They import only
+click at start-up; each command imports what it needs when it runs, so that
+``pmckit ltl`` loads neither numpy nor the checker.
+"""
+
+from __future__ import annotations
+
+import sys
+import warnings
+
+import click
+
+from .. import __version__
+from ..errors import PmcKitError, PmcKitWarning
+from .check import check_cmd, verify_cmd
+from .formulas import ltl_cmd, translate_cmd
+from .learn import experiment_cmd, learn_cmd
+from .models import info_cmd, plan_cmd
+from .printing import Progress as _Progress
+from .printing import interactive as _interactive
+
+__all__ = ["main"]
+
+#: commands that build models and may allocate large arrays (see :mod:`pmc_kit._memory`)
+_LARGE = {"info", "check", "verify", "plan", "learn", "experiment", "translate"}
+
+
+def _usage_message(e: click.ClickException) -> str:
+    """One of click's errors as ``error: ...`` (click's wording, our style), plus the
+    command's usage line when the problem is the shape of the command line."""
+    msg = e.format_message().strip().rstrip(".")
+    msg = msg[:1].lower() + msg[1:]
+    out = f"error: {msg}"
+    ctx = getattr(e, "ctx", None)
+    if ctx is None:
+        return out
+    if isinstance(e, getattr(click.exceptions, "NoSuchCommand", ())) and \
+            isinstance(ctx.command, click.Group) and not getattr(e, "possibilities", None):
+        out += "\ncommands: " + ", ".join(ctx.command.list_commands(ctx))
+    elif isinstance(e, (click.MissingParameter, click.NoSuchOption)) or type(e) is click.UsageError:
+        out += "\n" + ctx.get_usage().replace("Usage:", "usage:", 1)
+    return out
+
+
+def _show_warning(message, category, filename, lineno, file=None, line=None, *, _orig):
+    if issubclass(category, PmcKitWarning):
+        click.echo(f"warning: {message}", err=True)
+    else:  # pragma: no cover - warnings of other libraries keep their format
+        _orig(message, category, filename, lineno, file, line)
+
+
+class _Group(click.Group):
+    """A click group that turns pmc_kit errors and click's usage errors into
+    ``error: ...`` and exit code 2, and pmc_kit warnings into ``warning: ...``."""
+
+    def main(self, args=None, prog_name=None, complete_var=None, standalone_mode=True, **extra):
+        if not standalone_mode:
+            return super().main(args, prog_name, complete_var, standalone_mode, **extra)
+        try:
+            rv = super().main(args, prog_name, complete_var, False, **extra)
+        except getattr(click.exceptions, "NoArgsIsHelpError", ()) as e:  # plain `pmckit`
+            e.show()
+            sys.exit(e.exit_code)
+        except click.ClickException as e:
+            click.echo(_usage_message(e), err=True)
+            sys.exit(2)
+        except click.Abort:
+            click.echo("error: interrupted", err=True)
+            sys.exit(130)
+        sys.exit(rv if isinstance(rv, int) else 0)
+
+    def invoke(self, ctx: click.Context):
+        with warnings.catch_warnings():
+            warnings.simplefilter("default", PmcKitWarning)
+            orig = warnings.showwarning
+            warnings.showwarning = lambda *a, **k: _show_warning(*a, **k, _orig=orig)
+            try:
+                return super().invoke(ctx)
+            except PmcKitError as e:
+                click.echo(f"error: {e}", err=True)
+                sys.exit(2)
+            except KeyboardInterrupt:
+                click.echo("error: interrupted", err=True)
+                sys.exit(130)
+            except BrokenPipeError:  # e.g. `pmckit ... | head`
+                sys.exit(0)
+
+
+@click.group(cls=_Group, context_settings={"help_option_names": ["-h", "--help"]})
+@click.version_option(__version__, "-V", "--version", prog_name="pmckit",
+                      message="%(prog)s %(version)s")
+@click.pass_context
+def main(ctx: click.Context) -> None:
+    """pmc_kit: LTL planning, model checking and imitative learning for robots."""
+    if ctx.invoked_subcommand in _LARGE:
+        from .._memory import keep_freed_memory
+        keep_freed_memory()
+
+
+for _cmd in (ltl_cmd, translate_cmd, info_cmd, check_cmd, verify_cmd, plan_cmd, learn_cmd,
+             experiment_cmd):
+    main.add_command(_cmd)
+del _cmd
+
+if __name__ == "__main__":  # pragma: no cover
+    main()

@@ -1,0 +1,177 @@
+"""``pmckit check`` and ``pmckit verify``: probabilities, and policies beside the optimum.
+
+``check`` is one call to :func:`pmc_kit.checker.run.check_file` (an LTL formula, a
+PRISM property or a properties file, once or over ranges of constants) and one
+printer, :func:`~pmc_kit.cli.printing.print_check`.
+"""
+
+from __future__ import annotations
+
+import click
+
+from .options import CONST, MODEL, POSITIVE, output
+from .printing import json_out, print_check
+
+__all__ = ["check_cmd", "verify_cmd"]
+
+
+@click.command("check")
+@MODEL
+@click.argument("formula", required=False)
+@CONST
+@click.option("--props", "props_file", type=click.Path(exists=True, dir_okay=False),
+              help="Check every property of a PRISM properties file (the model is built once).")
+@click.option("--max", "direction", flag_value="max", default=True, help="Pmax (default).")
+@click.option("--min", "direction", flag_value="min", help="Pmin.")
+@click.option("--ap", "aps", multiple=True, metavar="NAME=EXPR",
+              help="Define a proposition by a PRISM expression, e.g. --ap 'near=x<=2'.")
+@click.option("--precision", type=POSITIVE, default=1e-10, show_default=True,
+              help="Guaranteed absolute precision of the value (value iteration).")
+@click.option("--method", type=click.Choice(["topological", "optimistic", "interval", "policy"]),
+              default="topological", show_default=True,
+              help="Topological, optimistic or interval iteration (all sound, with a "
+                   "guaranteed bound), or policy iteration (exact linear solves).")
+@click.option("--scheduler", "sched_file", type=output(),
+              help="Write an optimal scheduler to FILE (JSON, or CSV if FILE ends in .csv).")
+@click.option("--storm", is_flag=True, help="Cross-check the value with Storm (stormpy).")
+@click.option("--storm-timeout", type=POSITIVE, default=300.0, show_default=True,
+              metavar="SECONDS", help="Time limit of each Storm run.")
+@click.option("--json", "as_json", is_flag=True, help="One JSON object.")
+def check_cmd(model, formula, const, props_file, direction, aps, precision, method, sched_file,
+              storm, storm_timeout, as_json):
+    """The probability that MODEL satisfies FORMULA.
+
+    FORMULA is LTL in Spot syntax over MODEL's labels, or a PRISM property whose atoms
+    are labels or PRISM expressions (Pmax=?, Pmin=?, P=?, P>=0.9 [...]).  With ranges
+    of constant values (--const N=2:6,p=0.1:0.1:0.5) it runs once per combination and
+    prints a table.
+
+    \b
+    Examples:
+      pmckit check models/grid10.prism "F(A & F T)"
+      pmckit check models/grid10.prism "F near" --ap "near=x<=1 & y>=8"
+      pmckit check models/grid10.prism 'Pmax=? [ !"C" U (x=2 & y=7) ]' --storm
+      pmckit check models/grid10.prism --props models/grid10.props --json
+    """
+    from ..checker.run import check_file
+
+    report = check_file(model, formula, props_file, constants=const,
+                        maximize=direction != "min", aps=aps, precision=precision,
+                        method=method, scheduler_file=sched_file, storm=storm,
+                        storm_timeout=storm_timeout)
+    print_check(report, as_json)
+
+
+@click.command("verify")
+@MODEL
+@click.argument("formula")
+@click.argument("policy", type=click.Path(exists=True, dir_okay=False))
+@CONST
+@click.option("--max", "direction", flag_value="max", default=None,
+              help="Compare with Pmax (default: the optimum the policy was made for).")
+@click.option("--min", "direction", flag_value="min", help="Compare with Pmin.")
+@click.option("--ap", "aps", multiple=True, metavar="NAME=EXPR",
+              help="Define a proposition by a PRISM expression, e.g. --ap 'near=x<=2'.")
+@click.option("--horizon", type=click.IntRange(min=0), default=None,
+              help="Also the probability of reaching an accepting automaton state within H steps.")
+@click.option("--reward", "reward_name", default=None, metavar="NAME",
+              help="Also the expected reward (PRISM reward structure NAME; \"\" for the "
+                   "unnamed one) accumulated until an accepting automaton state is reached.")
+@click.option("--json", "as_json", is_flag=True, help="One JSON object.")
+def verify_cmd(model, formula, policy, const, direction, aps, horizon, reward_name, as_json):
+    """The exact probability of FORMULA under a saved POLICY on MODEL, beside the optimum.
+
+    POLICY is a file of `check --scheduler` or `learn -o`; its memory is composed with
+    FORMULA's automaton, so a scheduler made for one formula can be verified against
+    another.  FORMULA is LTL or a PRISM property (whose direction is the optimum's).
+    The optimum is Pmin for a scheduler made for Pmin, else Pmax (--min/--max choose).
+    A step-dependent scheduler (of a step-bounded property) is verified against a
+    step-bounded property, or an unbounded F, G or U on state formulas (after its last
+    switch it keeps its decisions).
+    """
+    from ..checker.policy import memory_labels, read_policy, verify_policy
+    from ..checker.run import ap_labels
+    from ..checker.step_scheduler import is_step_scheduler_file
+    from ..errors import ModelError
+    from ..ltl import parse_ltl
+    from ..prism import is_property
+    from ..prism.constants import refuse_ranges
+    from ..prism.files import load_model, read_program
+
+    maximize = None if direction is None else direction == "max"
+    const = refuse_ranges(const, "pmckit verify")
+    if is_property(formula):
+        from ..prism import build_model, constant_sweep, property_labels
+        from ..prism.ast import Constant
+        from ..prism.parse import parse_properties_raw
+        from ..prism.property_ast import RawProperty
+        from ..prism.props import specs_from_raw
+
+        prog = read_program(model)
+        items = parse_properties_raw(formula, program=prog)
+        if sum(isinstance(it, RawProperty) for it in items) != 1:
+            raise ModelError("FORMULA: verify takes a single property")
+        sweep = constant_sweep(const, prog, [c for c in items if isinstance(c, Constant)], None)
+        (setting,) = sweep.settings()
+        model_consts = {name: setting[name] for name, _ in sweep.model}
+        (spec,) = specs_from_raw(items, formula, program=prog, constants=setting)
+        m = build_model(prog, model_consts)
+        extra = ap_labels(m, aps)
+        labels = dict(extra or {})
+        labels.update(property_labels(spec, m, prog, model_consts, extra_labels=extra))
+        phi = spec.path
+        if maximize is None:
+            maximize = spec.maximize_for(m)
+    else:
+        phi, spec = parse_ltl(formula), None
+        m, _ = load_model(model, const)
+        labels = ap_labels(m, aps)
+    if is_step_scheduler_file(policy):
+        _verify_steps(m, spec if spec is not None else phi, formula, policy, labels, maximize,
+                      horizon, reward_name, as_json)
+        return
+    rew = _reward_structure(model, m, const, reward_name) if reward_name is not None else None
+    pol = read_policy(policy, m)
+    r = verify_policy(m, phi, pol, maximize=maximize, horizon=horizon, reward=rew,
+                      labels=memory_labels(m, pol, labels))
+    if as_json:
+        d = {"value": r.value, "optimum": r.optimum, "query": r.query, "ratio": r.ratio,
+             "memory": r.how, "product": {"states": r.product.num_states}}
+        if horizon is not None:
+            d["bounded"] = r.bounded
+            d["horizon"] = horizon
+        if rew is not None:
+            d["expected_reward"] = r.expected_reward
+        json_out(d)
+        return
+    click.echo(r.summary())
+    if rew is not None:
+        click.echo(f"expected reward {reward_name!r} until acceptance: {r.expected_reward:.6g}")
+
+
+def _verify_steps(m, prop, formula, policy, labels, maximize, horizon, reward_name, as_json):
+    """``pmckit verify`` of a step-dependent scheduler (see :mod:`pmc_kit.checker.step_verify`)."""
+    from ..checker.step_verify import verify_step_policy
+    from ..errors import OptionError
+    for opt, given in (("--horizon", horizon is not None), ("--reward", reward_name is not None)):
+        if given:
+            raise OptionError(f"{opt} does not apply to a step-dependent scheduler ({policy})")
+    r = verify_step_policy(m, prop, policy, formula=formula, labels=labels, maximize=maximize)
+    if as_json:
+        json_out(r.as_dict())
+        return
+    click.echo(r.summary())
+    if r.note:
+        click.echo(f"note: {r.note}")
+
+
+def _reward_structure(path: str, model, const: str | None, name: str):
+    """The reward structure ``name`` of the PRISM file ``path`` evaluated on ``model``."""
+    from ..errors import ModelError
+    from ..prism import build_rewards
+    from ..prism.files import read_program
+    rewards = build_rewards(read_program(path), model, const)
+    if name not in rewards:
+        known = ", ".join(repr(k) for k in rewards) or "none"
+        raise ModelError(f"{path} has no reward structure {name!r} (it has: {known})")
+    return rewards[name]

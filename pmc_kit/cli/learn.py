@@ -1,0 +1,90 @@
+"""``pmckit learn`` and ``pmckit experiment``: learning agents, verified exactly."""
+
+from __future__ import annotations
+
+import click
+
+from .options import CONST, LEARN_METHODS, MODEL, SEEDS, Finite, learn_methods, output
+
+__all__ = ["learn_cmd", "experiment_cmd"]
+
+
+def _terminal() -> bool:
+    """Whether stderr is a terminal (asked through the package, whose ``_interactive``
+    a caller may replace)."""
+    from .. import cli
+    return cli._interactive()
+
+
+@click.command("learn")
+@MODEL
+@click.argument("formula")
+@CONST
+@click.option("--method", type=click.Choice(LEARN_METHODS), default="diql", show_default=True)
+@click.option("--steps", type=click.IntRange(min=1), default=100_000, show_default=True,
+              help="Environment steps of training.")
+@click.option("--seed", type=click.IntRange(min=0), default=0, show_default=True)
+@click.option("--p1", type=Finite(min=0.5, max=1.0, min_open=True), default=0.8,
+              show_default=True,
+              help="Probability that the sensor reports a labelled region's true label "
+                   "(in (1/2, 1]).")
+@click.option("--eval-every", type=click.IntRange(min=0), default=None,
+              help="Verify the greedy policy every N steps (default: steps/20; 0: only at the end).")
+@click.option("--horizon", type=click.IntRange(min=1), default=1000, show_default=True,
+              help="Steps per episode (and the horizon of the verified episode success).")
+@click.option("-o", "--output", type=output(),
+              help="Save the learned policy (JSON, readable by `pmckit verify`).")
+@click.option("--quiet", is_flag=True, help="No progress lines.")
+def learn_cmd(model, formula, const, method, steps, seed, p1, eval_every, horizon, output, quiet):
+    """Learn a policy for FORMULA on MODEL (unknown dynamics, noisy labels) and verify it.
+
+    The greedy policy is verified exactly on the true model at every evaluation point:
+    probability of satisfying FORMULA, of reaching an accepting automaton state within
+    the horizon, and the expected return, each beside the optimum.
+    """
+    from ..checker.product import state_letters
+    from ..ltl import parse_ltl
+    from ..prism.constants import refuse_ranges
+    from ..prism.files import load_model
+    from ..rl.experiment import learn
+
+    phi = parse_ltl(formula)
+    m, _ = load_model(model, refuse_ranges(const, "pmckit learn"))
+    state_letters(m, phi.aps())
+
+    def progress(step, row):
+        if not quiet and _terminal():
+            click.echo(f"step {step:>8}: " + ", ".join(
+                f"{k} {v:.4f}" if isinstance(v, float) else f"{k} {v}" for k, v in row.items()
+                if k != "step"), err=True)
+
+    res = learn(m, phi, method=method, steps=steps, seed=seed, p1=p1, out=output,
+                eval_every=eval_every, horizon=horizon, progress=progress)
+    click.echo(res.summary())
+    if output:
+        click.echo(f"policy written to {output}")
+
+
+@click.command("experiment")
+@click.argument("config", type=click.Path(exists=True, dir_okay=False))
+@click.option("--backend", type=click.Choice(["process", "serial", "ray"]), default="process",
+              show_default=True, help="Run methods x seeds in parallel processes, serially, or on Ray.")
+@click.option("--workers", type=click.IntRange(min=1), default=None,
+              help="Parallel workers (default: CPU count).")
+@click.option("-o", "--out", "out_dir", type=output(folder=True), default="results",
+              show_default=True, help="Folder for CSV/JSON results and PNG plots.")
+@click.option("--methods", type=learn_methods(), default=None,
+              help="Comma-separated methods (overrides the config's).")
+@click.option("--seeds", type=SEEDS, default=None,
+              help="Comma-separated seeds (overrides the config).")
+@click.option("--steps", type=click.IntRange(min=1), default=None,
+              help="Training steps (overrides the config).")
+def experiment_cmd(config, backend, workers, out_dir, methods, seeds, steps):
+    """Run the methods x seeds of a TOML CONFIG; write results and learning-curve plots."""
+    from ..rl.experiment import run_experiment
+    from .printing import ExperimentProgress
+
+    summary = run_experiment(config, backend=backend, workers=workers, out_dir=out_dir,
+                             progress=ExperimentProgress() if _terminal() else None,
+                             methods=methods, seeds=seeds, steps=steps)
+    click.echo(f"results in {summary.get('out', out_dir)}")
