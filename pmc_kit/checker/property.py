@@ -18,8 +18,7 @@ from typing import Mapping
 import numpy as np
 
 from ..errors import LimitExceeded, UnsupportedError
-from .bounded import BoundedResult, check_bounded
-from .ltl_check import check
+from .ltl_check import CheckResult, check
 from .reach import DEFAULT_PRECISION
 
 __all__ = ["check_property", "write_property_scheduler", "is_bounded", "MAX_AUTOMATON_STATES"]
@@ -29,8 +28,10 @@ MAX_AUTOMATON_STATES = 20000
 
 
 def is_bounded(result) -> bool:
-    """Whether a result of :func:`check_property` came from bounded value iteration."""
-    return isinstance(result, BoundedResult)
+    """Whether a result of :func:`check_property` came from bounded value iteration
+    (a :class:`~pmc_kit.checker.bounded.BoundedResult`, whose module is imported only
+    for step-bounded properties)."""
+    return not isinstance(result, CheckResult)
 
 
 def check_property(model, spec, labels: Mapping[str, np.ndarray] | None = None, *,
@@ -52,6 +53,7 @@ def check_property(model, spec, labels: Mapping[str, np.ndarray] | None = None, 
     """
     maximize = spec.maximize_for(model)
     if spec.bounded is not None:
+        from .bounded import check_bounded
         return check_bounded(model, spec, maximize=maximize, labels=labels,
                              scheduler=scheduler, method=method, precision=precision)
     if spec.unrolled and dra is None:

@@ -23,7 +23,12 @@ from ..prism.constants import ConstantSweep, format_constants, format_value
 from ..prism.props import PropertySpec, specs_from_raw
 from .ltl_check import CheckResult, check
 from .property import check_property, is_bounded
-from .storm import cross_check
+
+
+def _cross_check(result, **kw) -> dict:
+    """Storm's cross-check (:func:`pmc_kit.checker.storm.cross_check`, imported when asked)."""
+    from .storm import cross_check as storm_cross_check
+    return storm_cross_check(result, **kw)
 
 __all__ = ["property_row", "info_sweep", "check_sweep", "sweep_table", "info_table"]
 
@@ -69,7 +74,7 @@ def property_row(model, spec: PropertySpec, program: Program | None, constants=N
         row["threshold"] = list(spec.bound)
     if storm is not None:
         prop = None if extra_labels else spec.storm_query(model.kind)
-        row["storm"] = cross_check(res, prop=prop, **storm)
+        row["storm"] = _cross_check(res, prop=prop, **storm)
     return row, res
 
 
@@ -122,7 +127,7 @@ def check_sweep(program: Program, sweep: ConstantSweep, *, formula: Formula | No
             if storm is not None:
                 kind = "P=?" if m.kind == "dtmc" else f"{what}=?"
                 prop = None if extra else f"{kind} [ {to_prism(formula)} ]"
-                row["storm"] = cross_check(res, prop=prop, **storm)
+                row["storm"] = _cross_check(res, prop=prop, **storm)
             rows.append(row)
             continue
         for pc in sweep.property_settings():

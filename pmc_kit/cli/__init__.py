@@ -24,14 +24,19 @@ import click
 
 from .. import __version__
 from ..errors import PmcKitError, PmcKitWarning
-from .check import check_cmd, verify_cmd
-from .formulas import ltl_cmd, translate_cmd
-from .learn import experiment_cmd, learn_cmd
-from .models import info_cmd, plan_cmd
 from .printing import Progress as _Progress
 from .printing import interactive as _interactive
 
 __all__ = ["main"]
+
+#: command name -> (module of this package, function): a command's module is imported
+#: only when the command runs (or when the help lists them all)
+_COMMANDS = {
+    "ltl": ("formulas", "ltl_cmd"), "translate": ("formulas", "translate_cmd"),
+    "info": ("models", "info_cmd"), "plan": ("models", "plan_cmd"),
+    "check": ("check", "check_cmd"), "verify": ("check", "verify_cmd"),
+    "learn": ("learn", "learn_cmd"), "experiment": ("learn", "experiment_cmd"),
+}
 
 #: commands that build models and may allocate large arrays (see :mod:`pmc_kit._memory`)
 _LARGE = {"info", "check", "verify", "plan", "learn", "experiment", "translate"}
@@ -63,7 +68,19 @@ def _show_warning(message, category, filename, lineno, file=None, line=None, *, 
 
 class _Group(click.Group):
     """A click group that turns pmc_kit errors and click's usage errors into
-    ``error: ...`` and exit code 2, and pmc_kit warnings into ``warning: ...``."""
+    ``error: ...`` and exit code 2, and pmc_kit warnings into ``warning: ...``; its
+    commands (:data:`_COMMANDS`) are imported when they are looked up."""
+
+    def list_commands(self, ctx: click.Context) -> list[str]:
+        return sorted(set(_COMMANDS) | set(self.commands))
+
+    def get_command(self, ctx: click.Context, name: str):
+        if name not in self.commands and name in _COMMANDS:
+            import importlib
+            module, attr = _COMMANDS[name]
+            self.add_command(getattr(importlib.import_module(f"{__name__}.{module}"), attr),
+                             name)
+        return self.commands.get(name)
 
     def main(self, args=None, prog_name=None, complete_var=None, standalone_mode=True, **extra):
         if not standalone_mode:
@@ -108,11 +125,6 @@ def main(ctx: click.Context) -> None:
         from .._memory import keep_freed_memory
         keep_freed_memory()
 
-
-for _cmd in (ltl_cmd, translate_cmd, info_cmd, check_cmd, verify_cmd, plan_cmd, learn_cmd,
-             experiment_cmd):
-    main.add_command(_cmd)
-del _cmd
 
 if __name__ == "__main__":  # pragma: no cover
     main()

@@ -30,7 +30,8 @@ def _config(tmp_path, **over):
 
 def test_run_experiment_in_processes_writes_files_and_pngs(tmp_path, capsys):
     cfg = _config(tmp_path)
-    agg = run_experiment(cfg, out_dir=tmp_path / "out", workers=2, progress=True)
+    events = []
+    agg = run_experiment(cfg, out_dir=tmp_path / "out", workers=2, progress=events.append)
     out = Path(agg["out"])
     assert out == tmp_path / "out" / "tiny"
     for m in ("diql", "dqn", "qlearning", "model-based"):
@@ -45,7 +46,14 @@ def test_run_experiment_in_processes_writes_files_and_pngs(tmp_path, capsys):
     assert (out / "summary.csv").read_text().startswith("method,runs,metric")
     rows = (out / "runs" / "dqn-seed0.csv").read_text().splitlines()
     assert rows[0].startswith("step,prob,prob_opt") and len(rows) == 5  # steps 0..300
-    assert "runs]" in capsys.readouterr().err
+    assert capsys.readouterr().err == ""  # the library prints nothing
+    assert [e.event for e in events][0] == "start" and events[-1].event == "close"
+    done = [e for e in events if e.event == "run_done"]
+    assert [e.done_runs for e in done] == [1, 2, 3, 4]
+    assert all(e.total_runs == 4 and e.total_steps == 4 * 300 for e in events)
+    assert done[-1].done_steps == 4 * 300 and "P(phi)" in done[-1].message
+    steps = [e.done_steps for e in events]
+    assert steps == sorted(steps) and sum(e.new_steps for e in events) == 4 * 300
 
 
 def test_run_experiment_serial_two_seeds(tmp_path):

@@ -1,0 +1,96 @@
+"""Start-up time of ``pmckit`` beside Storm's, each command in a fresh process.
+
+    python bench/startup.py [--runs 5] [--model models/die.prism]
+
+Prints one row per command: the median, minimum and maximum wall time over ``--runs``
+fresh processes (``time.perf_counter`` around ``subprocess.run``), and the ratio to
+Storm's build plus check of the same model and property (stormpy in a fresh process:
+import, parse, build, check).  The rows:
+
+* ``pmckit ltl a``: click, the LTL parser (lark, with the cached LALR tables) and
+  printing; neither numpy nor the checker is imported;
+* ``python -c "import pmc_kit"``: the package alone;
+* ``pmckit check MODEL 'F "six"'``: parse and build the model, translate, product,
+  end components, solve, print;
+* ``stormpy build+check``: the same question to Storm.
+
+Run it from the repository root (``pmckit`` must be on the PATH, e.g. in the
+virtual environment of an editable install).
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib.util
+import shutil
+import statistics
+import subprocess
+import sys
+import time
+
+STORM = """
+import sys
+import stormpy
+path, prop = sys.argv[1], sys.argv[2]
+prog = stormpy.parse_prism_program(path)
+props = stormpy.parse_properties(prop, prog)
+model = stormpy.build_model(prog, props)
+result = stormpy.model_checking(model, props[0])
+print(result.get_value(model.initial_states[0]))
+"""
+
+
+def wall(cmd: list[str], runs: int, timeout: float) -> tuple[list[float], str]:
+    """Wall seconds of ``runs`` fresh runs of ``cmd`` (after one warm-up run that fills
+    the file caches and pmc_kit's parser cache), and the output of the last one."""
+    out = ""
+    times = []
+    for i in range(runs + 1):
+        t0 = time.perf_counter()
+        r = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout)
+        dt = time.perf_counter() - t0
+        if r.returncode != 0:
+            raise SystemExit(f"{' '.join(cmd)} failed ({r.returncode}): {r.stderr.strip()}")
+        out = r.stdout
+        if i:
+            times.append(dt)
+    return times, out
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--runs", type=int, default=5)
+    ap.add_argument("--model", default="models/die.prism")
+    ap.add_argument("--formula", default='F "six"', help="LTL over the model's labels")
+    ap.add_argument("--storm-property", default='P=? [ F "six" ]',
+                    help="the same question as a PRISM property, for Storm")
+    ap.add_argument("--timeout", type=float, default=120.0)
+    args = ap.parse_args()
+    pmckit = shutil.which("pmckit")
+    if pmckit is None:
+        raise SystemExit("pmckit is not on the PATH (pip install -e . in a virtual environment)")
+    py = sys.executable
+    rows = [
+        ("pmckit ltl a", [pmckit, "ltl", "a"]),
+        ('python -c "import pmc_kit"', [py, "-c", "import pmc_kit"]),
+        (f"pmckit check {args.model} '{args.formula}'", [pmckit, "check", args.model, args.formula]),
+    ]
+    if importlib.util.find_spec("stormpy") is not None:
+        rows.append(("stormpy build+check", [py, "-c", STORM, args.model, args.storm_property]))
+    results = []
+    for name, cmd in rows:
+        times, _ = wall(cmd, args.runs, args.timeout)
+        results.append((name, times))
+    storm = next((statistics.median(t) for n, t in results if n.startswith("stormpy")), None)
+    width = max(len(n) for n, _ in results)
+    print(f"{'command':<{width}}  median s    min s    max s  vs Storm")
+    for name, times in results:
+        med = statistics.median(times)
+        ratio = f"{med / storm:8.2f}x" if storm else "       -"
+        print(f"{name:<{width}}  {med:8.3f} {min(times):8.3f} {max(times):8.3f}  {ratio}")
+    print(f"({args.runs} fresh processes each, after one warm-up run; Python "
+          f"{sys.version.split()[0]})")
+
+
+if __name__ == "__main__":
+    main()
