@@ -79,7 +79,7 @@ def test_check_result_carries_query_exactness_and_sizes():
 
 @pytest.mark.parametrize("formula, maximize", [("!C U (A & (!C U T))", True),
                                                 ("!C U (A & (!C U T))", False),
-                                                ("F(A & F T) & G !C", True)])
+                                                ("G !C & F(A & F T)", True)])
 def test_the_policy_of_a_check_attains_the_optimum_in_every_form(tmp_path, formula, maximize):
     m = load_prism(GRID)
     res = check(m, formula, maximize=maximize)
