@@ -91,6 +91,20 @@ class PolicyResult:
             return 1.0 if self.value == 0 else float("inf")
         return self.value / self.optimum
 
+    def as_dict(self) -> dict:
+        """JSON-ready data, as ``pmckit verify --json`` prints it: ``value``, ``optimum``,
+        ``query``, ``ratio``, ``memory`` (:attr:`how`), the product's size and, when
+        asked for, ``bounded`` with ``horizon`` and ``expected_reward``."""
+        d = {"value": self.value, "optimum": self.optimum, "query": self.query,
+             "ratio": self.ratio, "memory": self.how,
+             "product": {"states": self.product.num_states}}
+        if self.horizon is not None:
+            d["bounded"] = self.bounded
+            d["horizon"] = self.horizon
+        if self.expected_reward is not None:
+            d["expected_reward"] = self.expected_reward
+        return d
+
     def summary(self) -> str:
         """One line, e.g. ``policy 0.5000, Pmax 0.9000, 55.6%`` or ``policy 0.0000, Pmin 0.0000``."""
         s = f"policy {self.value:.4f}"

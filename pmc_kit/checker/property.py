@@ -76,11 +76,11 @@ def write_property_scheduler(path: str, result, spec) -> None:
     """Write the scheduler of a :func:`check_property` result (computed with
     ``scheduler=True``): a step-dependent one for a bounded property
     (:func:`~pmc_kit.checker.step_scheduler.write_step_scheduler`), else the
-    finite-memory scheduler on the product."""
+    finite-memory scheduler on the product (:meth:`CheckResult.policy()
+    <pmc_kit.checker.ltl_check.CheckResult.policy>`, recording its query)."""
     if is_bounded(result):
         from .step_scheduler import write_step_scheduler
         write_step_scheduler(path, result.model, result.scheduler, property_text=spec.text)
     else:
-        from .policy import write_scheduler
-        write_scheduler(path, result.product, result.scheduler, formula=spec.text,
-                        query="P" if result.product.model.kind == "dtmc" else spec.query)
+        from .policy_file import write_policy
+        write_policy(path, result.policy(formula=spec.text))

@@ -22,7 +22,7 @@ import numpy as np
 from ..errors import ModelError
 from ..prism.files import load_model, read_program
 
-__all__ = ["CheckReport", "check_file", "ltl_property", "ap_labels"]
+__all__ = ["CheckReport", "check_file", "verify_file", "ltl_property", "ap_labels"]
 
 
 def ap_labels(model, definitions: Sequence[str]) -> dict[str, np.ndarray] | None:
@@ -278,3 +278,75 @@ def _check_properties(path, formula, props_file, const, aps, precision, method, 
                        seconds=seconds, storm=[r.get("storm") for r in rows],
                        scheduler_file=sched_file, text=text, props_file=props_file)
 
+
+
+def verify_file(model_path: str, formula: str, policy_path: str, *,
+                constants: str | None = None, maximize: bool | None = None,
+                aps: Sequence[str] = (), horizon: int | None = None,
+                reward: str | None = None):
+    """``pmckit verify``: the exact value of the policy file ``policy_path`` for
+    ``formula`` (LTL over the labels, or one PRISM property, whose direction is then
+    the optimum's) on the PRISM model file ``model_path``, beside the optimum.
+
+    ``maximize``: compare with ``Pmax``/``Pmin`` (default: the query the policy was
+    made for); ``horizon``, ``reward`` (the name of a reward structure of the model
+    file): as for :func:`~pmc_kit.checker.policy.verify_policy`.  Returns a
+    :class:`~pmc_kit.checker.policy.PolicyResult`, or for a step-dependent scheduler
+    file a :class:`~pmc_kit.checker.step_verify.StepPolicyResult`.
+    """
+    from ..errors import OptionError
+    from ..ltl import parse_ltl
+    from ..prism import is_property
+    from .policy import memory_labels, read_policy, verify_policy
+    from .step_scheduler import is_step_scheduler_file
+
+    constants = _one_value(constants, "pmckit verify")
+    if is_property(formula):
+        from ..prism import build_model, constant_sweep, property_labels
+        from ..prism.ast import Constant
+        from ..prism.parse import parse_properties_raw
+        from ..prism.property_ast import RawProperty
+        from ..prism.props import specs_from_raw
+
+        prog = read_program(model_path)
+        items = parse_properties_raw(formula, program=prog)
+        if sum(isinstance(it, RawProperty) for it in items) != 1:
+            raise ModelError("FORMULA: verify takes a single property")
+        sweep = constant_sweep(constants, prog, [c for c in items if isinstance(c, Constant)],
+                               None)
+        (setting,) = sweep.settings()
+        model_consts = {name: setting[name] for name, _ in sweep.model}
+        (spec,) = specs_from_raw(items, formula, program=prog, constants=setting)
+        m = build_model(prog, model_consts)
+        extra = ap_labels(m, aps)
+        labels = dict(extra or {})
+        labels.update(property_labels(spec, m, prog, model_consts, extra_labels=extra))
+        phi = spec.path
+        if maximize is None:
+            maximize = spec.maximize_for(m)
+    else:
+        phi, spec = parse_ltl(formula), None
+        m, _ = load_model(model_path, constants)
+        labels = ap_labels(m, aps)
+    if is_step_scheduler_file(policy_path):
+        from .step_verify import verify_step_policy
+        for opt, given in (("--horizon", horizon is not None), ("--reward", reward is not None)):
+            if given:
+                raise OptionError(f"{opt} does not apply to a step-dependent scheduler "
+                                  f"({policy_path})")
+        return verify_step_policy(m, spec if spec is not None else phi, policy_path,
+                                  formula=formula, labels=labels, maximize=maximize)
+    rew = _reward_structure(model_path, m, constants, reward) if reward is not None else None
+    pol = read_policy(policy_path, m)
+    return verify_policy(m, phi, pol, maximize=maximize, horizon=horizon, reward=rew,
+                         labels=memory_labels(m, pol, labels))
+
+
+def _reward_structure(path: str, model, constants: str | None, name: str):
+    """The reward structure ``name`` of the PRISM file ``path`` evaluated on ``model``."""
+    from ..prism import build_rewards
+    rewards = build_rewards(read_program(path), model, constants)
+    if name not in rewards:
+        known = ", ".join(repr(k) for k in rewards) or "none"
+        raise ModelError(f"{path} has no reward structure {name!r} (it has: {known})")
+    return rewards[name]

@@ -89,89 +89,16 @@ def verify_cmd(model, formula, policy, const, direction, aps, horizon, reward_na
     step-bounded property, or an unbounded F, G or U on state formulas (after its last
     switch it keeps its decisions).
     """
-    from ..checker.policy import memory_labels, read_policy, verify_policy
-    from ..checker.run import ap_labels
-    from ..checker.step_scheduler import is_step_scheduler_file
-    from ..errors import ModelError
-    from ..ltl import parse_ltl
-    from ..prism import is_property
-    from ..prism.constants import refuse_ranges
-    from ..prism.files import load_model, read_program
+    from ..checker.run import verify_file
 
-    maximize = None if direction is None else direction == "max"
-    const = refuse_ranges(const, "pmckit verify")
-    if is_property(formula):
-        from ..prism import build_model, constant_sweep, property_labels
-        from ..prism.ast import Constant
-        from ..prism.parse import parse_properties_raw
-        from ..prism.property_ast import RawProperty
-        from ..prism.props import specs_from_raw
-
-        prog = read_program(model)
-        items = parse_properties_raw(formula, program=prog)
-        if sum(isinstance(it, RawProperty) for it in items) != 1:
-            raise ModelError("FORMULA: verify takes a single property")
-        sweep = constant_sweep(const, prog, [c for c in items if isinstance(c, Constant)], None)
-        (setting,) = sweep.settings()
-        model_consts = {name: setting[name] for name, _ in sweep.model}
-        (spec,) = specs_from_raw(items, formula, program=prog, constants=setting)
-        m = build_model(prog, model_consts)
-        extra = ap_labels(m, aps)
-        labels = dict(extra or {})
-        labels.update(property_labels(spec, m, prog, model_consts, extra_labels=extra))
-        phi = spec.path
-        if maximize is None:
-            maximize = spec.maximize_for(m)
-    else:
-        phi, spec = parse_ltl(formula), None
-        m, _ = load_model(model, const)
-        labels = ap_labels(m, aps)
-    if is_step_scheduler_file(policy):
-        _verify_steps(m, spec if spec is not None else phi, formula, policy, labels, maximize,
-                      horizon, reward_name, as_json)
-        return
-    rew = _reward_structure(model, m, const, reward_name) if reward_name is not None else None
-    pol = read_policy(policy, m)
-    r = verify_policy(m, phi, pol, maximize=maximize, horizon=horizon, reward=rew,
-                      labels=memory_labels(m, pol, labels))
-    if as_json:
-        d = {"value": r.value, "optimum": r.optimum, "query": r.query, "ratio": r.ratio,
-             "memory": r.how, "product": {"states": r.product.num_states}}
-        if horizon is not None:
-            d["bounded"] = r.bounded
-            d["horizon"] = horizon
-        if rew is not None:
-            d["expected_reward"] = r.expected_reward
-        json_out(d)
-        return
-    click.echo(r.summary())
-    if rew is not None:
-        click.echo(f"expected reward {reward_name!r} until acceptance: {r.expected_reward:.6g}")
-
-
-def _verify_steps(m, prop, formula, policy, labels, maximize, horizon, reward_name, as_json):
-    """``pmckit verify`` of a step-dependent scheduler (see :mod:`pmc_kit.checker.step_verify`)."""
-    from ..checker.step_verify import verify_step_policy
-    from ..errors import OptionError
-    for opt, given in (("--horizon", horizon is not None), ("--reward", reward_name is not None)):
-        if given:
-            raise OptionError(f"{opt} does not apply to a step-dependent scheduler ({policy})")
-    r = verify_step_policy(m, prop, policy, formula=formula, labels=labels, maximize=maximize)
+    r = verify_file(model, formula, policy, constants=const,
+                    maximize=None if direction is None else direction == "max", aps=aps,
+                    horizon=horizon, reward=reward_name)
     if as_json:
         json_out(r.as_dict())
         return
     click.echo(r.summary())
-    if r.note:
+    if getattr(r, "expected_reward", None) is not None:
+        click.echo(f"expected reward {reward_name!r} until acceptance: {r.expected_reward:.6g}")
+    if getattr(r, "note", None):
         click.echo(f"note: {r.note}")
-
-
-def _reward_structure(path: str, model, const: str | None, name: str):
-    """The reward structure ``name`` of the PRISM file ``path`` evaluated on ``model``."""
-    from ..errors import ModelError
-    from ..prism import build_rewards
-    from ..prism.files import read_program
-    rewards = build_rewards(read_program(path), model, const)
-    if name not in rewards:
-        known = ", ".join(repr(k) for k in rewards) or "none"
-        raise ModelError(f"{path} has no reward structure {name!r} (it has: {known})")
-    return rewards[name]
