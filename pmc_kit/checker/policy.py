@@ -234,6 +234,9 @@ def verify_policy(model: SparseMDP, formula, policy, *, optimum: bool = True,
     from ..ltl import parse_ltl
     from .ltl_check import check
 
+    if isinstance(policy, str) and not os.path.isfile(policy):
+        raise PolicyError(f"a policy cannot be a string ({policy!r}) other than the name of "
+                          f"a policy file, and there is no file {policy!r}")
     if isinstance(policy, (str, os.PathLike)):
         path = os.fspath(policy)
         from .step_scheduler import is_step_scheduler_file

@@ -5,6 +5,11 @@ from __future__ import annotations
 import time
 from typing import Mapping
 
+from .._io import read_text
+from ..errors import ModelError
+from .build import build_model
+from .parse import parse_prism
+
 __all__ = ["MODEL_SUFFIXES", "read_program", "load_model"]
 
 #: the file name endings of PRISM models
@@ -17,10 +22,6 @@ def read_program(path: str):
     A file whose name does not end in one of :data:`MODEL_SUFFIXES` is refused with
     :class:`~pmc_kit.errors.ModelError`.
     """
-    from .._io import read_text
-    from ..errors import ModelError
-    from .parse import parse_prism
-
     if not str(path).endswith(MODEL_SUFFIXES):
         raise ModelError(f"{path}: unknown model format (expected a PRISM file: .prism, .pm, .nm)")
     return parse_prism(read_text(path), source=str(path))
@@ -30,8 +31,6 @@ def load_model(path: str, constants: str | Mapping[str, object] | None = None, *
                fix_deadlocks: bool = True):
     """Read, parse and build a PRISM model file: ``(model, seconds)``, the seconds
     counting parsing and building."""
-    from .build import build_model
-
     t0 = time.perf_counter()
     model = build_model(read_program(path), constants, fix_deadlocks=fix_deadlocks)
     return model, time.perf_counter() - t0
