@@ -12,15 +12,27 @@
   :func:`to_dot` — GraphViz;
 * :mod:`.emptiness` (states on accepting cycles, states with a non-empty language),
   :mod:`.graph` (SCCs, reachability), :mod:`.alphabet` (letters and guards).
+
+Examples
+--------
+>>> from pmc_kit.automata import translate
+>>> dra = translate("F(A & F T)")
+>>> dra.num_states, dra.num_pairs, dra.aps
+(3, 1, ('A', 'T'))
 """
 
 from .boolean import dra_complement, dra_intersection, dra_union
 from .dot import to_dot
-from .dra import DRA
+from .dra import DRA, rejecting_dra
+from .emptiness import accepting_cycle_states, nonempty_states
+from .explore import SafraLimits
 from .hoa import parse_hoa, to_hoa
 from .ltl2nba import ltl_to_tgba
 from .nba import NBA
+from .reduce import equivalent, merge_equivalent_states
 from .translate import determinize, translate, translate_nba
 
 __all__ = ["DRA", "NBA", "translate", "translate_nba", "to_hoa", "parse_hoa", "to_dot",
-           "ltl_to_tgba", "determinize", "dra_union", "dra_intersection", "dra_complement"]
+           "ltl_to_tgba", "determinize", "SafraLimits", "dra_union", "dra_intersection",
+           "dra_complement", "equivalent", "merge_equivalent_states", "rejecting_dra",
+           "accepting_cycle_states", "nonempty_states"]

@@ -1,14 +1,50 @@
-"""LTL: formulas, parsing, printing, rewriting, and the lasso semantics oracle."""
+"""LTL: formulas, parsing, printing, rewriting, and the lasso semantics oracle.
+
+* :class:`Formula` and its constructors (:func:`Ap`, :func:`Not`, :func:`And`, :func:`Or`,
+  :func:`Xor`, :func:`Implies`, :func:`Equiv`, :func:`X`, :func:`F`, :func:`G`, :func:`U`,
+  :func:`R`, :func:`W`, :func:`M`, the constants :data:`TRUE` and :data:`FALSE`):
+  immutable, hash-consed formulas that normalise on the way in (:mod:`.formula`);
+* :func:`parse_ltl`: Spot's syntax plus the Unicode symbols (:mod:`.parse`);
+* :func:`to_spot`, :func:`to_prism`, :func:`to_latex`, :func:`to_string`: printers
+  (:mod:`.printing`);
+* :func:`nnf`, :func:`simplify`: rewrites (:mod:`.rewrite`);
+* :func:`holds`: the exact truth value on a lasso word (:mod:`.semantics`).
+
+:func:`parse_ltl` (lark) and :func:`holds` (numpy) are imported on first use, so
+``import pmc_kit.ltl`` stays light.
+
+Examples
+--------
+>>> from pmc_kit.ltl import parse_ltl, F, Ap, And
+>>> parse_ltl("◇(A ∧ ◇T)") is F(And(Ap("A"), F(Ap("T"))))
+True
+"""
+
+from __future__ import annotations
+
+import importlib
 
 from .formula import (FALSE, TRUE, And, Ap, Equiv, F, Formula, G, Implies, M, Not, Or, R, U,
                       W, X, Xor)
-from .parse import parse_ltl
 from .printing import to_latex, to_prism, to_spot, to_string
 from .rewrite import nnf, simplify
-from .semantics import holds
 
 __all__ = [
     "Formula", "TRUE", "FALSE", "Ap", "Not", "And", "Or", "Xor", "Implies", "Equiv",
     "X", "F", "G", "U", "R", "W", "M", "parse_ltl", "to_spot", "to_prism", "to_latex",
     "to_string", "nnf", "simplify", "holds",
 ]
+
+_LAZY = {"parse_ltl": "parse", "holds": "semantics"}
+
+
+def __getattr__(name: str):
+    if name in _LAZY:
+        value = getattr(importlib.import_module(f".{_LAZY[name]}", __name__), name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def __dir__():
+    return sorted(set(globals()) | set(__all__))
