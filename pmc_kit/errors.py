@@ -12,6 +12,25 @@ the offending input line and a caret under the spot.
 Warnings about inputs that are accepted but probably not meant (a DTMC whose
 commands overlap, ...) are issued through :mod:`warnings` with a subclass of
 :class:`PmcKitWarning`; the command line prints them as ``warning: <message>``.
+
+Most classes also derive from the built-in exception that fits (``ValueError``,
+``NotImplementedError``, ``ImportError``), so code that catches those keeps working.
+
+Examples
+--------
+>>> from pmc_kit.errors import LtlSyntaxError, PmcKitError
+>>> from pmc_kit.ltl import parse_ltl
+>>> try:
+...     parse_ltl("F(a & ")
+... except PmcKitError as e:
+...     error = e
+>>> isinstance(error, LtlSyntaxError), isinstance(error, ValueError)
+(True, True)
+>>> error.line, error.column
+(1, 6)
+>>> print(error.context)
+  F(a &
+       ^
 """
 
 from __future__ import annotations
@@ -39,7 +58,17 @@ __all__ = [
 
 
 class PmcKitError(Exception):
-    """Root of every error pmc_kit raises on bad input."""
+    """Root of every error pmc_kit raises on bad input.
+
+    Catch this class to handle any user mistake; anything else escaping from
+    pmc_kit is a bug.
+
+    Examples
+    --------
+    >>> from pmc_kit.errors import ModelError, PmcKitError
+    >>> issubclass(ModelError, PmcKitError)
+    True
+    """
 
 
 def caret_context(text: str, line: int, column: int, *, max_width: int = 100) -> str:
@@ -47,6 +76,27 @@ def caret_context(text: str, line: int, column: int, *, max_width: int = 100) ->
 
     Long lines are windowed around the column so that the caret stays visible.
     Tabs are expanded to single spaces so that the caret lines up.
+
+    Parameters
+    ----------
+    text : str
+        The whole text.
+    line, column : int
+        The 1-based position.
+    max_width : int, default 100
+        The widest line shown; longer lines are cut around the column.
+
+    Returns
+    -------
+    str
+        Two lines, each indented by two spaces: the source line and the caret.
+
+    Examples
+    --------
+    >>> from pmc_kit.errors import caret_context
+    >>> print(caret_context("x = 1\\ny = = 2", 2, 5))
+      y = = 2
+          ^
     """
     lines = text.splitlines() or [""]
     if line < 1:
@@ -79,6 +129,28 @@ class SourceError(PmcKitError, ValueError):
         The message without the position.
     source : str or None
         A file name, when the text came from a file.
+
+    Parameters
+    ----------
+    reason : str
+        What is wrong.
+    text : str
+        The text the error is in.
+    line, column : int
+        The 1-based position.
+    source : str, optional
+        The file the text came from.
+
+    Examples
+    --------
+    >>> from pmc_kit.errors import SourceError
+    >>> e = SourceError("unexpected '='", text="x = = 1", line=1, column=5, source="m.prism")
+    >>> print(e)
+    m.prism: line 1, column 5: unexpected '='
+      x = = 1
+          ^
+    >>> e.reason, e.line, e.column
+    ("unexpected '='", 1, 5)
     """
 
     def __init__(self, reason: str, *, text: str, line: int, column: int,
@@ -137,6 +209,15 @@ class InputFileError(PmcKitError, ValueError):
     """An input file that cannot be read as text: missing, a folder, unreadable, or
     not UTF-8 (then ``offset`` is the byte offset of the first bad byte).
 
+    Parameters
+    ----------
+    message : str
+        The message, naming the file.
+    path : str
+        The file.
+    offset : int, optional
+        The byte offset of the first byte that is not UTF-8.
+
     Attributes
     ----------
     path : str
@@ -174,6 +255,19 @@ class MissingDependencyError(PmcKitError, ImportError):
         The missing package (``"torch"``).
     extra : str
         The pmc_kit extra that installs it (``"rl"``).
+
+    Parameters
+    ----------
+    feature : str
+        What needs the package (``"DQN"``).
+    package, extra : str
+        As the attributes.
+
+    Examples
+    --------
+    >>> from pmc_kit.errors import MissingDependencyError
+    >>> print(MissingDependencyError("DQN", "torch", "rl"))
+    DQN needs torch: pip install 'pmc_kit[rl]'
     """
 
     def __init__(self, feature: str, package: str, extra: str):

@@ -100,7 +100,54 @@ def _memo(method):
 
 
 class DRA:
-    """A complete deterministic Rabin automaton with state-based acceptance."""
+    """A complete deterministic Rabin automaton with state-based acceptance.
+
+    A letter is an int whose bit ``i`` says whether ``aps[i]`` is true, so an
+    automaton over ``k`` propositions has ``2**k`` letters; every method that takes a
+    letter also accepts an AP name or a collection of true AP names.  A run is
+    accepted when, for some pair ``i``, it visits ``Fin_i`` finitely often and
+    ``Inf_i`` infinitely often.  All arrays are read-only.
+
+    Parameters
+    ----------
+    aps : sequence of str
+        The atomic propositions, in bit order.
+    delta : int array, shape (states, 2**len(aps))
+        The successor of every state under every letter (complete).
+    init : int
+        The initial state.
+    fin, inf : bool array, shape (pairs, states)
+        The Rabin pairs.
+    name : str, optional
+        A name (the formula, for automata made by
+        :func:`~pmc_kit.automata.translate`).
+
+    Attributes
+    ----------
+    aps, delta, init, fin, inf, name
+        As given (``delta`` as ``int32``).
+    num_states, num_pairs, num_letters : int
+        The sizes.
+
+    Raises
+    ------
+    ValueError
+        If the arrays do not have matching shapes or refer to a state out of range.
+
+    Examples
+    --------
+    The automaton of ``G F a`` over one proposition: state 1 is visited exactly
+    when ``a`` has just been read.
+
+    >>> from pmc_kit.automata import DRA
+    >>> gfa = DRA(["a"], [[0, 1], [0, 1]], 0, fin=[[False, False]], inf=[[False, True]])
+    >>> gfa.run([{"a"}, set(), "a"])
+    [0, 1, 0, 1]
+    >>> gfa.accepts(prefix=[], loop=[{"a"}, set()]), gfa.accepts(prefix=["a"], loop=[set()])
+    (True, False)
+    >>> gfa.num_states, gfa.num_pairs, gfa.num_letters
+    (2, 1, 2)
+    """
 
     __slots__ = ("aps", "delta", "init", "fin", "inf", "name")
 
@@ -142,14 +189,17 @@ class DRA:
     # ------------------------------------------------------------------ basics
     @property
     def num_states(self) -> int:
+        """The number of states."""
         return int(self.delta.shape[0])
 
     @property
     def num_pairs(self) -> int:
+        """The number of Rabin pairs."""
         return int(self.fin.shape[0])
 
     @property
     def num_letters(self) -> int:
+        """The number of letters, ``2**len(aps)``."""
         return int(self.delta.shape[1])
 
     def num_edges(self) -> int:
@@ -165,10 +215,24 @@ class DRA:
         return letter_of(self.aps, x)
 
     def step(self, q: int, x) -> int:
+        """The successor of state ``q`` under letter ``x`` (int, AP name or set of names)."""
         return int(self.delta[q, self.letter(x)])
 
     def run(self, word: Iterable, start: int | None = None) -> list[int]:
-        """The states visited on ``word`` (``len(word) + 1`` states)."""
+        """The run on a finite word.
+
+        Parameters
+        ----------
+        word : iterable of letters
+            Ints, AP names or collections of true AP names.
+        start : int, optional
+            The state to start from (default: the initial state).
+
+        Returns
+        -------
+        list of int
+            The ``len(word) + 1`` states visited, the start state first.
+        """
         q = self.init if start is None else int(start)
         out = [q]
         for x in word:
@@ -199,7 +263,31 @@ class DRA:
         return out
 
     def accepts(self, prefix: Sequence, loop: Sequence) -> bool:
-        """Whether the lasso word ``prefix . loop^omega`` is accepted."""
+        """Whether the automaton accepts the lasso word ``prefix . loop^omega``.
+
+        Parameters
+        ----------
+        prefix : sequence of letters
+            The finite prefix (may be empty).
+        loop : sequence of letters
+            The part repeated forever (not empty).
+
+        Returns
+        -------
+        bool
+
+        Raises
+        ------
+        ValueError
+            If ``loop`` is empty.
+
+        Examples
+        --------
+        >>> from pmc_kit.automata import translate
+        >>> dra = translate("a U b")
+        >>> dra.accepts([{"a"}, {"a"}], [{"b"}]), dra.accepts([], [{"a"}])
+        (True, False)
+        """
         infset = np.zeros(self.num_states, dtype=bool)
         infset[list(self.infinity_set(prefix, loop))] = True
         for i in range(self.num_pairs):
@@ -209,7 +297,28 @@ class DRA:
 
     # ----------------------------------------------------------- transformers
     def with_aps(self, new_aps: Sequence[str]) -> "DRA":
-        """The same automaton over another AP order (a superset is allowed)."""
+        """The same automaton over another AP order (a superset is allowed).
+
+        Parameters
+        ----------
+        new_aps : sequence of str
+            The new propositions in bit order; must contain all of :attr:`aps`.
+
+        Returns
+        -------
+        DRA
+
+        Raises
+        ------
+        ValueError
+            If ``new_aps`` has duplicates or misses one of :attr:`aps`.
+
+        Examples
+        --------
+        >>> from pmc_kit.automata import translate
+        >>> translate("F a").with_aps(["b", "a"]).aps
+        ('b', 'a')
+        """
         new_aps = tuple(new_aps)
         if len(set(new_aps)) != len(new_aps):
             raise ValueError("duplicate atomic propositions")
@@ -227,10 +336,31 @@ class DRA:
     def restrict_letters(self, allowed) -> "DRA":
         """Keep only the letters in ``allowed``; the others lead to a rejecting sink.
 
-        ``allowed`` is a Boolean mask of length ``2**len(aps)`` or an iterable
-        of letters (ints or collections of true AP names).  Use it for the
-        letters a model can produce (e.g. at most one proposition true at a
-        time); the result is minimised, which often makes it much smaller.
+        Use it for the letters a model can produce (e.g. at most one proposition
+        true at a time); the result is minimised, which often makes it much smaller.
+
+        Parameters
+        ----------
+        allowed : bool array of length ``2**len(aps)``, or iterable of letters
+            The letters to keep (ints or collections of true AP names).
+
+        Returns
+        -------
+        DRA
+            An automaton that agrees with this one on words over ``allowed``.
+
+        Raises
+        ------
+        ValueError
+            If a mask has the wrong length.
+
+        Examples
+        --------
+        >>> from pmc_kit.automata import translate
+        >>> dra = translate("G F a & G F b")
+        >>> small = dra.restrict_letters([set(), {"a"}, {"b"}])   # never both at once
+        >>> small.accepts([], [{"a"}, {"b"}]), small.accepts([], [{"a", "b"}])
+        (True, False)
         """
         nl = self.num_letters
         arr = np.asarray(allowed) if not isinstance(allowed, (set, frozenset)) else None
@@ -442,12 +572,21 @@ class DRA:
         return self.num_pairs == 1 and not self.fin.any()
 
     def stats(self) -> dict:
+        """``states``, ``pairs``, ``edges`` and ``aps`` (as ``pmckit translate --json``)."""
         return {"states": self.num_states, "pairs": self.num_pairs,
                 "edges": self.num_edges(), "aps": list(self.aps)}
 
 
 def rejecting_dra(aps) -> DRA:
-    """The one-state DRA of the empty language."""
+    """The one-state DRA of the empty language over ``aps``.
+
+    Examples
+    --------
+    >>> from pmc_kit.automata import rejecting_dra
+    >>> d = rejecting_dra(["a"])
+    >>> d.num_states, d.num_pairs, d.is_empty()
+    (1, 0, True)
+    """
     L = 1 << len(aps)
     return DRA(aps, np.zeros((1, L), np.int32), 0, np.zeros((0, 1), bool),
                np.zeros((0, 1), bool))

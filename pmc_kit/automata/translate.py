@@ -211,15 +211,58 @@ def translate(formula_or_text, *, max_states: int | None = None,
               time_limit: float | None = None,
               progress: Callable[[int], None] | None = None,
               aps: tuple[str, ...] | None = None) -> DRA:
-    """A complete, state-based DRA for an LTL formula (Formula or Spot-syntax text).
+    """Translate an LTL formula into a complete, state-based deterministic Rabin automaton.
 
-    ``aps`` fixes the AP order (a superset of the formula's propositions);
-    by default the formula's propositions, sorted.  ``max_states`` bounds the
-    size of every intermediate automaton and of the result; ``time_limit``
-    (seconds) bounds the whole translation; both raise
-    :class:`~pmc_kit.errors.LimitExceeded`.  ``progress(n)`` is called from
-    time to time with the number of states explored by the current
-    construction.
+    The formula is translated compositionally: propositional, ``G F`` / ``F G`` and
+    other recognised shapes get direct constructions, the rest goes through a
+    generalised Büchi automaton (:func:`~pmc_kit.automata.ltl_to_tgba`) and
+    determinisation (:func:`determinize`); the result's equivalent states are merged.
+
+    Parameters
+    ----------
+    formula_or_text : Formula or str
+        The formula, or its text in Spot's syntax (parsed with
+        :func:`~pmc_kit.ltl.parse_ltl`).
+    max_states : int, optional
+        Bound on the size of every intermediate automaton and of the result.
+    time_limit : float, optional
+        Bound on the whole translation, in seconds.
+    progress : callable, optional
+        Called from time to time as ``progress(n)`` with the number of states the
+        current construction has explored.
+    aps : tuple of str, optional
+        The atomic propositions, in the order of the letters' bits (a superset of the
+        formula's propositions); by default the formula's propositions, sorted.
+
+    Returns
+    -------
+    DRA
+        A complete automaton whose ``name`` is the formula's text.
+
+    Raises
+    ------
+    LtlSyntaxError
+        If ``formula_or_text`` is text that does not parse.
+    LimitExceeded
+        If ``max_states`` or ``time_limit`` is exceeded.
+    ValueError
+        If ``aps`` misses a proposition of the formula.
+
+    See Also
+    --------
+    translate_nba : the generalised Büchi automaton only.
+    pmc_kit.automata.to_hoa : print the automaton in HOA v1.
+
+    Examples
+    --------
+    >>> from pmc_kit.automata import translate
+    >>> dra = translate("F(A & F T)")
+    >>> dra.num_states, dra.num_pairs, dra.aps
+    (3, 1, ('A', 'T'))
+    >>> dra.accepts(prefix=[{"A"}, set()], loop=[{"T"}])
+    True
+    >>> dra.accepts(prefix=[], loop=[{"T"}])
+    False
     """
     f = _formula(formula_or_text)
     aps = tuple(aps) if aps is not None else tuple(f.aps())
@@ -244,7 +287,34 @@ def translate_nba(formula_or_text, *, max_states: int | None = None,
                   time_limit: float | None = None,
                   progress: Callable[[int], None] | None = None,
                   aps: tuple[str, ...] | None = None) -> NBA:
-    """A transition-based generalised Büchi automaton for an LTL formula."""
+    """Translate an LTL formula into a transition-based generalised Büchi automaton.
+
+    Parameters
+    ----------
+    formula_or_text : Formula or str
+        The formula, or its text in Spot's syntax.
+    max_states, time_limit, progress, aps
+        As for :func:`translate`.
+
+    Returns
+    -------
+    NBA
+        The (in general nondeterministic) automaton, named after the formula.
+
+    Raises
+    ------
+    LtlSyntaxError
+        If the text does not parse.
+    LimitExceeded
+        If ``max_states`` or ``time_limit`` is exceeded.
+
+    Examples
+    --------
+    >>> from pmc_kit.automata import translate_nba
+    >>> nba = translate_nba("G F a")
+    >>> nba.accepts(prefix=[], loop=[{"a"}, set()]), nba.accepts(prefix=[], loop=[set()])
+    (True, False)
+    """
     f = _formula(formula_or_text)
     aps = tuple(aps) if aps is not None else tuple(f.aps())
     deadline = time.monotonic() + time_limit if time_limit is not None else None

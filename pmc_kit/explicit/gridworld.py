@@ -40,7 +40,36 @@ _SLOTS = ("DOWN", "LEFT", "NONE", "RIGHT", "UP")
 
 def noise_table(noise: str | Mapping[str, Mapping[str, float]] = "paper", *,
                 p_intended: float = 0.8, slip: float = 0.1) -> dict[str, dict[str, float]]:
-    """``{action: {move: probability}}`` for a named or given noise model."""
+    """The distribution over moves of every action, for a named or given noise model.
+
+    Parameters
+    ----------
+    noise : ``"paper"``, ``"slip"`` or mapping, default ``"paper"``
+        ``"paper"``: the intended move with ``p_intended`` and each other move with
+        ``(1 - p_intended) / 4``; ``"slip"``: the intended move with ``1 - 2 * slip``
+        and each perpendicular move with ``slip``; or ``{action: {move: p}}``.
+    p_intended : float, default 0.8
+    slip : float, default 0.1
+
+    Returns
+    -------
+    dict
+        ``{action: {move: probability}}``.
+
+    Raises
+    ------
+    ModelError
+        For an unknown name or move, a probability outside ``[0, 1]`` or a
+        distribution that does not sum to 1.
+
+    Examples
+    --------
+    >>> from pmc_kit.explicit import noise_table
+    >>> noise_table("slip")["UP"]
+    {'UP': 0.8, 'RIGHT': 0.1, 'LEFT': 0.1}
+    >>> round(noise_table()["UP"]["DOWN"], 12)
+    0.05
+    """
     if isinstance(noise, str):
         table: dict[str, dict[str, float]] = {}
         if noise == "paper":
@@ -88,10 +117,47 @@ def _compact(arr: np.ndarray, keep: np.ndarray) -> np.ndarray:
 
 @dataclass
 class GridWorld:
-    """A robot on a ``width x height`` grid.
+    """A robot on a ``width x height`` grid whose moves are noisy.
 
-    ``labels`` maps a label name to the cells ``(x, y)`` carrying it;
-    ``actions`` selects (and orders) the actions of every state.
+    A description of the world; :meth:`build` makes the explicit
+    :class:`~pmc_kit.explicit.SparseMDP` (vectorised), :meth:`to_prism` the same
+    world as a PRISM model.  See the module docstring for the noise models.
+
+    Parameters
+    ----------
+    width, height : int
+        The grid's size; cells are ``(x, y)`` with ``0 <= x < width`` and
+        ``0 <= y < height``, and ``UP`` increases ``y``.
+    start : (int, int) or iterable of (int, int), default (0, 0)
+        The initial cell, or several initial cells.
+    labels : mapping, optional
+        Label name -> the cells carrying it.
+    obstacles : iterable of (int, int), optional
+        Cells that are not states; moving into one leaves the robot where it is.
+    noise : ``"paper"``, ``"slip"`` or mapping, default ``"paper"``
+        The noise model (:func:`noise_table`).
+    p_intended : float, default 0.8
+        For ``"paper"``: the probability of the intended move.
+    slip : float, default 0.1
+        For ``"slip"``: the probability of each perpendicular move.
+    actions : tuple of str, default :data:`ACTIONS`
+        The actions of every state, in this order.
+
+    Raises
+    ------
+    ModelError
+        From :meth:`build`: a cell outside the grid, an unknown move or action, or
+        a noise model whose probabilities do not sum to 1.
+
+    Examples
+    --------
+    >>> from pmc_kit.explicit import GridWorld
+    >>> world = GridWorld(4, 3, start=(0, 0), labels={"goal": [(3, 2)]}, obstacles=[(1, 1)])
+    >>> mdp = world.build()
+    >>> mdp.num_states, mdp.num_choices, mdp.action_names
+    (11, 55, ('UP', 'RIGHT', 'DOWN', 'LEFT', 'NONE'))
+    >>> mdp.state_name(int(mdp.initial[0])), int(mdp.labels["goal"].sum())
+    ('(x=0, y=0)', 1)
     """
 
     width: int
@@ -106,8 +172,25 @@ class GridWorld:
 
     @classmethod
     def paper(cls, noise: str = "paper") -> "GridWorld":
-        """The paper's 10x10 world: start (4,1), A (2,7), B (5,2), T (8,8),
-        C on the diagonal (2,2)..(6,6).  Same model as ``models/grid10.prism``."""
+        """The paper's 10x10 world: start (4,1), A (2,7), B (5,2), T (8,8), C on the
+        diagonal (2,2)..(6,6).  The same model as ``models/grid10.prism``.
+
+        Parameters
+        ----------
+        noise : ``"paper"`` or ``"slip"``, default ``"paper"``
+            The noise model.
+
+        Returns
+        -------
+        GridWorld
+
+        Examples
+        --------
+        >>> from pmc_kit.explicit import GridWorld
+        >>> m = GridWorld.paper().build()
+        >>> m.num_states, m.num_choices, m.num_transitions
+        (100, 500, 2300)
+        """
         return cls(10, 10, start=(4, 1),
                    labels={"A": [(2, 7)], "B": [(5, 2)], "T": [(8, 8)],
                            "C": [(i, i) for i in range(2, 7)]}, noise=noise)
@@ -128,6 +211,13 @@ class GridWorld:
         return self._cells(st, "start")
 
     def table(self) -> dict[str, dict[str, float]]:
+        """The noise model as ``{action: {move: probability}}`` (:func:`noise_table`).
+
+        Raises
+        ------
+        ModelError
+            If the noise model is malformed or lacks one of :attr:`actions`.
+        """
         t = noise_table(self.noise, p_intended=self.p_intended, slip=self.slip)
         missing = [a for a in self.actions if a not in t]
         if missing:
@@ -136,7 +226,19 @@ class GridWorld:
 
     # ---------------------------------------------------------------- build
     def build(self) -> SparseMDP:
-        """The explicit MDP (vectorised; a 1000x1000 grid takes ~1 s and < 1 GB)."""
+        """Build the explicit MDP (vectorised: a 1000x1000 grid takes about 1 s and < 1 GB).
+
+        Returns
+        -------
+        SparseMDP
+            States numbered row by row over the free cells, valuations ``x`` and
+            ``y``, the given labels plus ``init``.
+
+        Raises
+        ------
+        ModelError
+            If a cell is outside the grid or the noise model is malformed.
+        """
         W, H = int(self.width), int(self.height)
         if W < 1 or H < 1:
             raise ModelError("a grid needs a positive width and height")
@@ -213,9 +315,27 @@ class GridWorld:
         """The same world as a readable PRISM model over ``x`` and ``y``.
 
         Building it with pmc_kit or Storm gives the same numbers of states,
-        choices and transitions as :meth:`build`.  Worlds with obstacles are
-        not supported here; export their built model with
-        :func:`pmc_kit.explicit.to_prism` instead.
+        choices and transitions as :meth:`build`.
+
+        Returns
+        -------
+        str
+            The PRISM text.
+
+        Raises
+        ------
+        UnsupportedError
+            For worlds with obstacles; export their built model with
+            :func:`pmc_kit.explicit.to_prism` instead.
+
+        Examples
+        --------
+        >>> from pmc_kit.explicit import GridWorld
+        >>> from pmc_kit.prism import build_model, parse_prism
+        >>> world = GridWorld(3, 3, labels={"goal": [(2, 2)]})
+        >>> built = build_model(parse_prism(world.to_prism()))
+        >>> built.num_transitions == world.build().num_transitions
+        True
         """
         from ..errors import UnsupportedError
         if list(self.obstacles):

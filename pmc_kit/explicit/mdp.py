@@ -45,7 +45,75 @@ def _frozen(a, dtype) -> np.ndarray:
 
 @dataclass(frozen=True, eq=False)
 class SparseMDP:
-    """A finite MDP (or DTMC) in Storm's sparse layout. See the module docstring."""
+    """A finite MDP (or DTMC) in Storm's sparse layout, with read-only arrays.
+
+    The choices of state ``s`` are ``range(row_group_start[s], row_group_start[s+1])``
+    and the entries of choice ``a`` are ``range(row_start[a], row_start[a+1])``, with
+    successors ``col`` and probabilities ``prob`` (see the module docstring).  Most
+    models come from :func:`~pmc_kit.prism.load_prism`,
+    :class:`~pmc_kit.explicit.GridWorld` or :meth:`from_dict`; the constructor takes
+    the arrays themselves (copied, converted and validated).
+
+    Parameters
+    ----------
+    row_group_start : int array, shape (n+1,)
+        Choice offsets per state; every state needs at least one choice.
+    row_start : int array, shape (c+1,)
+        Entry offsets per choice; every choice needs at least one successor.
+    col : int array, shape (m,)
+        Successor states.
+    prob : float array, shape (m,)
+        Probabilities; those of a choice sum to 1 (within ``1e-12`` per entry).
+    choice_action : int array, shape (c,)
+        Index into ``action_names`` of every choice.
+    action_names : tuple of str
+        Action names (``""`` is PRISM's unlabelled action ``[]``).
+    labels : mapping
+        Label name -> ``bool[n]`` mask.
+    initial : int or int array
+        The initial state(s).
+    kind : ``"mdp"`` or ``"dtmc"``, default ``"mdp"``
+        A DTMC has exactly one choice per state.
+    variables : tuple of str, optional
+        Variable names, for :meth:`state_name`.
+    valuations : int array, shape (n, len(variables)), optional
+        The value of every variable in every state.
+    variable_types : tuple of str, optional
+        ``"int"`` or ``"bool"`` per variable.
+    validate : bool, default True
+        Check the arrays (:meth:`check`).
+
+    Raises
+    ------
+    ModelError
+        If the arrays do not form a model (names the state and the action whose
+        probabilities do not sum to 1, and so on).
+
+    See Also
+    --------
+    DTMC : the same for Markov chains.
+    pmc_kit.explicit.to_prism, pmc_kit.explicit.to_drn : exports.
+
+    Examples
+    --------
+    Two states; in state 0 action ``a`` reaches the goal with probability 0.5:
+
+    >>> import numpy as np
+    >>> from pmc_kit.explicit import SparseMDP
+    >>> m = SparseMDP(row_group_start=[0, 2, 3], row_start=[0, 2, 3, 4],
+    ...               col=[0, 1, 0, 1], prob=[0.5, 0.5, 1.0, 1.0],
+    ...               choice_action=[0, 1, 0], action_names=("a", "b"),
+    ...               labels={"goal": np.array([False, True])}, initial=0)
+    >>> m.num_states, m.num_choices, m.num_transitions
+    (2, 3, 4)
+    >>> list(m.choices(0)), m.successors(0)
+    ([0, 1], (array([0, 1], dtype=int32), array([0.5, 0.5])))
+    >>> SparseMDP(row_group_start=[0, 1], row_start=[0, 1], col=[0], prob=[0.9],
+    ...           choice_action=[0], action_names=("a",), labels={}, initial=0)
+    Traceback (most recent call last):
+    ...
+    pmc_kit.errors.ModelError: probabilities of action 'a' in state 0 sum to ...0.9..., not 1
+    """
 
     row_group_start: np.ndarray
     row_start: np.ndarray
@@ -88,14 +156,17 @@ class SparseMDP:
     # -- sizes -------------------------------------------------------------
     @property
     def num_states(self) -> int:
+        """The number of states ``n``."""
         return len(self.row_group_start) - 1
 
     @property
     def num_choices(self) -> int:
+        """The number of choices ``c`` (state-action pairs)."""
         return len(self.row_start) - 1
 
     @property
     def num_transitions(self) -> int:
+        """The number of transition entries ``m``."""
         return len(self.col)
 
     def choices(self, s: int) -> range:
@@ -126,6 +197,7 @@ class SparseMDP:
         return "(" + ", ".join(f"{v}={int(x)}" for v, x in zip(self.variables, vals)) + ")"
 
     def label_names(self) -> list[str]:
+        """The label names, sorted."""
         return sorted(self.labels)
 
     # -- validation ----------------------------------------------------------
@@ -217,9 +289,28 @@ class SparseMDP:
                   Mapping[int, Mapping[int, float]], *, initial: int | Sequence[int] = 0,
                   labels: Mapping[str, Sequence[int]] | None = None,
                   kind: ModelKind | None = None) -> "SparseMDP":
-        """Build from ``{state: {action: {succ: p}}}`` (MDP) or ``{state: {succ: p}}`` (DTMC).
+        """Build a model from nested dictionaries.
 
-        States must be ``0..n-1``. ``labels`` maps a label name to the states carrying it.
+        Parameters
+        ----------
+        transitions : mapping
+            ``{state: {action: {successor: p}}}`` for an MDP or ``{state: {successor:
+            p}}`` for a DTMC; states are ``0..n-1``.
+        initial : int or sequence of int, default 0
+            The initial state(s).
+        labels : mapping, optional
+            Label name -> the states carrying it.
+        kind : ``"mdp"`` or ``"dtmc"``, optional
+            By default, guessed from the shape of ``transitions``.
+
+        Returns
+        -------
+        SparseMDP
+
+        Raises
+        ------
+        ModelError
+            If the states are not ``0..n-1`` or a distribution is not one.
 
         Examples
         --------
@@ -256,7 +347,27 @@ class SparseMDP:
 
 
 def DTMC(row_group_start, row_start, col, prob, labels, initial, **kw) -> SparseMDP:
-    """A :class:`SparseMDP` with ``kind="dtmc"`` and the unlabelled action only."""
+    """A :class:`SparseMDP` with ``kind="dtmc"`` and the unlabelled action only.
+
+    Parameters
+    ----------
+    row_group_start, row_start, col, prob, labels, initial
+        As for :class:`SparseMDP`; ``row_group_start`` is ``0, 1, ..., n``.
+    **kw
+        Further :class:`SparseMDP` fields (``variables``, ``valuations``, ...).
+
+    Returns
+    -------
+    SparseMDP
+
+    Examples
+    --------
+    >>> from pmc_kit.explicit import DTMC
+    >>> coin = DTMC([0, 1, 2, 3], [0, 2, 3, 4], [1, 2, 1, 2], [0.5, 0.5, 1.0, 1.0],
+    ...             labels={"heads": [False, True, False]}, initial=0)
+    >>> coin.kind, coin.num_states, coin.num_transitions
+    ('dtmc', 3, 4)
+    """
     n = len(row_group_start) - 1
     kw.setdefault("choice_action", np.zeros(n, dtype=np.int32))
     kw.setdefault("action_names", ("",))

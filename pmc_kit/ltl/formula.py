@@ -43,7 +43,14 @@ _uid = itertools.count()
 
 
 class Formula:
-    """An LTL formula node. Build formulas with the constructors, never directly.
+    """An immutable, hash-consed LTL formula.
+
+    Build formulas with the constructors (:func:`Ap`, :func:`Not`, :func:`And`, ...,
+    :func:`F`, :func:`G`, :func:`U`) or with :func:`~pmc_kit.ltl.parse_ltl`, never
+    with ``Formula()``.  The constructors normalise (n-ary ``&``/``|`` flattened and
+    sorted by a structural order, constants folded, ``!!f`` is ``f``, ``F F f`` is
+    ``F f``) and intern every node, so equal formulas are the same object and
+    ``==`` is ``is``.  ``str(f)`` prints Spot's syntax, which parses back to ``f``.
 
     Attributes
     ----------
@@ -53,6 +60,18 @@ class Formula:
         Operands (sorted for ``&``, ``|``, ``xor``, ``<->``).
     name : str or None
         The proposition's name when ``op == "ap"``.
+
+    Examples
+    --------
+    >>> from pmc_kit.ltl import Ap, And, F, Not, parse_ltl
+    >>> a, b = Ap("a"), Ap("b")
+    >>> And(b, a) is And(a, b) is parse_ltl("a & b")
+    True
+    >>> Not(Not(a)) is a, F(F(a)) is F(a)
+    (True, True)
+    >>> f = parse_ltl("G(request -> F grant)")
+    >>> str(f), f.op, f.aps(), f.size()
+    ('G(request -> F grant)', 'G', ('grant', 'request'), 5)
     """
 
     __slots__ = ("op", "children", "name", "_hash", "_key", "_height", "_size", "_aps",

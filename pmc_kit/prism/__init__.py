@@ -47,16 +47,80 @@ __all__ = ["parse_prism", "parse_expression", "build_model", "build", "BuildResu
 
 def load_prism(path: str | Path, constants: str | Mapping[str, object] | None = None, *,
                fix_deadlocks: bool = True, options: ExploreOptions | None = None) -> SparseMDP:
-    """Read, parse and build a PRISM file. ``constants`` as a dict or ``"N=10,p=0.3"``;
-    ``options`` as for :func:`build_model`."""
+    """Read a PRISM model file and build it into an explicit sparse model.
+
+    Parameters
+    ----------
+    path : str or Path
+        A PRISM file (``dtmc`` or ``mdp``), UTF-8.
+    constants : str or mapping, optional
+        Values of the model's undefined constants, as a mapping or as PRISM's
+        ``-const`` text ``"N=10,p=0.3"``.
+    fix_deadlocks : bool, default True
+        Give states without enabled commands a self-loop (and the ``deadlock``
+        label), as PRISM and Storm do; with False they are an error.
+    options : ExploreOptions, optional
+        Limits of the state-space exploration, as for :func:`build_model`.
+
+    Returns
+    -------
+    SparseMDP
+        The reachable states, in Storm's layout, with the model's labels (plus
+        ``init`` and ``deadlock``) and the state valuations.
+
+    Raises
+    ------
+    InputFileError
+        If the file is missing, unreadable or not UTF-8.
+    PrismSyntaxError
+        If the file does not parse (with line, column and a caret).
+    ModelError
+        If the model is ill-formed: a missing or doubly given constant, a
+        probability outside ``[0, 1]``, a variable leaving its range, ...
+
+    See Also
+    --------
+    parse_prism, build_model : the two steps, for a model given as text.
+
+    Examples
+    --------
+    >>> from pmc_kit.prism import load_prism
+    >>> model = load_prism("models/grid10.prism")
+    >>> model.kind, model.num_states, model.num_choices
+    ('mdp', 100, 500)
+    >>> model.state_name(int(model.initial[0]))
+    '(x=4, y=1)'
+    >>> sorted(model.labels)
+    ['A', 'B', 'C', 'T', 'deadlock', 'init']
+    """
     path = Path(path)
     prog = parse_prism(read_text(path), source=str(path))
     return build_model(prog, constants, fix_deadlocks=fix_deadlocks, options=options)
 
 
 def info_dict(model: SparseMDP, seconds: float | None = None) -> dict:
-    """Summary for ``pmckit info``: type, states, choices, transitions, initial,
-    labels (name -> number of states) and seconds (build time, if given)."""
+    """Summarise a built model as ``pmckit info --json`` prints it.
+
+    Parameters
+    ----------
+    model : SparseMDP
+        The model.
+    seconds : float, optional
+        The build time, reported as ``seconds``.
+
+    Returns
+    -------
+    dict
+        ``type``, ``states``, ``choices``, ``transitions``, ``initial`` (state
+        indices), ``labels`` (name -> number of states carrying it) and ``seconds``.
+
+    Examples
+    --------
+    >>> from pmc_kit.prism import load_prism, info_dict
+    >>> info = info_dict(load_prism("models/die.prism"))
+    >>> info["type"], info["states"], info["labels"]["done"]
+    ('dtmc', 13, 6)
+    """
     return {
         "type": model.kind,
         "states": model.num_states,
