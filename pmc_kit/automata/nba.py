@@ -84,7 +84,7 @@ class NBA:
 
     # ----------------------------------------------------------- semantics
     def accepts(self, prefix: Sequence, loop: Sequence) -> bool:
-        """Whether some run on ``prefix . loop^omega`` is accepting."""
+        """Whether some run on ``prefix loop^omega`` (``loop`` repeated forever) is accepting."""
         if len(loop) == 0:
             raise ValueError("the loop of a lasso word must not be empty")
         word = [self.letter(x) for x in list(prefix) + list(loop)]
