@@ -112,7 +112,7 @@ class SparseMDP:
     ...           choice_action=[0], action_names=("a",), labels={}, initial=0)
     Traceback (most recent call last):
     ...
-    pmc_kit.errors.ModelError: probabilities of action 'a' in state 0 sum to ...0.9..., not 1
+    pmc_kit.errors.ModelError: probabilities of action 'a' in state 0 sum to 0.9, not 1
     """
 
     row_group_start: np.ndarray
@@ -228,7 +228,7 @@ class SparseMDP:
             a = int(bad[0])
             s = int(np.searchsorted(rg, a, side="right") - 1)
             raise ModelError(f"probabilities of action {self.action_names[self.choice_action[a]]!r} "
-                             f"in state {self.state_name(s)} sum to {sums[a]!r}, not 1")
+                             f"in state {self.state_name(s)} sum to {float(sums[a])!r}, not 1")
         if len(self.choice_action) != c:
             raise ModelError("choice_action must have one entry per choice")
         if c and (self.choice_action.min() < 0 or self.choice_action.max() >= len(self.action_names)):

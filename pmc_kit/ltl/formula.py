@@ -217,14 +217,55 @@ FALSE: Formula = _make("ff")
 
 
 def Ap(name: str) -> Formula:
-    """The atomic proposition ``name`` (any non-empty string)."""
+    """The atomic proposition ``name``.
+
+    Parameters
+    ----------
+    name : str
+        Any non-empty string; names that are not identifiers print quoted
+        (``"at door"``).
+
+    Returns
+    -------
+    Formula
+        The same object for the same name.
+
+    Raises
+    ------
+    ValueError
+        If ``name`` is empty or not a string.
+
+    Examples
+    --------
+    >>> from pmc_kit.ltl import Ap
+    >>> Ap("goal") is Ap("goal"), str(Ap("at door"))
+    (True, '"at door"')
+    """
     if not isinstance(name, str) or not name:
         raise ValueError(f"Ap(): a proposition needs a non-empty name, got {name!r}")
     return _make("ap", (), name)
 
 
 def Not(f: Formula) -> Formula:
-    """Negation; ``!true = false``, ``!!f = f``."""
+    """Negation ``!f``.
+
+    Constants fold (``!true`` is ``false``) and double negations cancel (``!!f`` is ``f``).
+
+    Parameters
+    ----------
+    f : Formula
+        The operand.
+
+    Returns
+    -------
+    Formula
+
+    Examples
+    --------
+    >>> from pmc_kit.ltl import Ap, Not
+    >>> str(Not(Ap("a"))), Not(Not(Ap("a"))) is Ap("a")
+    ('!a', True)
+    """
     if f is TRUE:
         return FALSE
     if f is FALSE:
@@ -264,17 +305,78 @@ def _sort_key(f: Formula) -> tuple:
 
 
 def And(*fs: Formula) -> Formula:
-    """n-ary conjunction (flattened, sorted, constants folded, ``f & !f = false``)."""
+    """Conjunction of any number of formulas.
+
+    Nested conjunctions are flattened, duplicates dropped and the operands sorted by
+    the structural order; ``true`` operands vanish, a ``false`` operand or a pair
+    ``f``, ``!f`` gives ``false``, and no operand gives ``true``.
+
+    Parameters
+    ----------
+    *fs : Formula
+        The operands.
+
+    Returns
+    -------
+    Formula
+
+    Examples
+    --------
+    >>> from pmc_kit.ltl import TRUE, And, Ap, Not
+    >>> a, b = Ap("a"), Ap("b")
+    >>> str(And(b, And(a, TRUE), a)), And(a, Not(a)), And()
+    ('a & b', parse_ltl('false'), parse_ltl('true'))
+    """
     return _nary("&", TRUE, FALSE, fs)
 
 
 def Or(*fs: Formula) -> Formula:
-    """n-ary disjunction (flattened, sorted, constants folded, ``f | !f = true``)."""
+    """Disjunction of any number of formulas.
+
+    The dual of :func:`And`: flattened, sorted, duplicates dropped; ``false``
+    operands vanish, a ``true`` operand or a pair ``f``, ``!f`` gives ``true``, and
+    no operand gives ``false``.
+
+    Parameters
+    ----------
+    *fs : Formula
+        The operands.
+
+    Returns
+    -------
+    Formula
+
+    Examples
+    --------
+    >>> from pmc_kit.ltl import Ap, Not, Or
+    >>> a, b = Ap("a"), Ap("b")
+    >>> str(Or(b, a)), Or(a, Not(a))
+    ('a | b', parse_ltl('true'))
+    """
     return _nary("|", FALSE, TRUE, fs)
 
 
 def Xor(a: Formula, b: Formula) -> Formula:
-    """Exclusive or (commutative: operands sorted)."""
+    """Exclusive or ``a xor b``.
+
+    Commutative (the operands are sorted); ``f xor f`` is ``false``, ``f xor false`` is ``f``.
+
+    Parameters
+    ----------
+    a, b : Formula
+        The left and right operands.
+
+    Returns
+    -------
+    Formula
+
+    Examples
+    --------
+    >>> from pmc_kit.ltl import Ap, Xor
+    >>> a, b = Ap("a"), Ap("b")
+    >>> str(Xor(b, a)), Xor(a, a)
+    ('a xor b', parse_ltl('false'))
+    """
     if a is b:
         return FALSE
     for x, y in ((a, b), (b, a)):
@@ -289,7 +391,26 @@ def Xor(a: Formula, b: Formula) -> Formula:
 
 
 def Implies(a: Formula, b: Formula) -> Formula:
-    """Implication ``a -> b``."""
+    """Implication ``a -> b``.
+
+    ``true -> b`` is ``b``; ``false -> b``, ``a -> true`` and ``a -> a`` are ``true``; ``a -> false`` is ``!a``.
+
+    Parameters
+    ----------
+    a, b : Formula
+        The left and right operands.
+
+    Returns
+    -------
+    Formula
+
+    Examples
+    --------
+    >>> from pmc_kit.ltl import Ap, Implies
+    >>> a, b = Ap("a"), Ap("b")
+    >>> str(Implies(a, b)), str(Implies(a, Implies(b, a)))
+    ('a -> b', 'a -> (b -> a)')
+    """
     if a is TRUE:
         return b
     if a is FALSE or b is TRUE or a is b:
@@ -300,7 +421,26 @@ def Implies(a: Formula, b: Formula) -> Formula:
 
 
 def Equiv(a: Formula, b: Formula) -> Formula:
-    """Equivalence ``a <-> b`` (commutative: operands sorted)."""
+    """Equivalence ``a <-> b``.
+
+    Commutative (the operands are sorted); ``f <-> f`` is ``true``, ``f <-> true`` is ``f``.
+
+    Parameters
+    ----------
+    a, b : Formula
+        The left and right operands.
+
+    Returns
+    -------
+    Formula
+
+    Examples
+    --------
+    >>> from pmc_kit.ltl import Ap, Equiv
+    >>> a, b = Ap("a"), Ap("b")
+    >>> str(Equiv(b, a)), Equiv(a, a)
+    ('a <-> b', parse_ltl('true'))
+    """
     if a is b:
         return TRUE
     for x, y in ((a, b), (b, a)):
@@ -315,28 +455,101 @@ def Equiv(a: Formula, b: Formula) -> Formula:
 
 
 def X(f: Formula) -> Formula:
-    """Next; ``X true = true``, ``X false = false``."""
+    """Next: ``X f`` holds if ``f`` holds from the next position on.
+
+    ``X true`` is ``true`` and ``X false`` is ``false``.
+
+    Parameters
+    ----------
+    f : Formula
+        The operand.
+
+    Returns
+    -------
+    Formula
+
+    Examples
+    --------
+    >>> from pmc_kit.ltl import Ap, X
+    >>> str(X(X(Ap("a"))))
+    'X X a'
+    """
     if f is TRUE or f is FALSE:
         return f
     return _make("X", (f,))
 
 
 def F(f: Formula) -> Formula:
-    """Eventually; ``F F f = F f``."""
+    """Eventually: ``F f`` holds if ``f`` holds at some position.
+
+    ``F F f`` is ``F f``; constants are kept.
+
+    Parameters
+    ----------
+    f : Formula
+        The operand.
+
+    Returns
+    -------
+    Formula
+
+    Examples
+    --------
+    >>> from pmc_kit.ltl import Ap, F
+    >>> str(F(Ap("a"))), F(F(Ap("a"))) is F(Ap("a"))
+    ('F a', True)
+    """
     if f is TRUE or f is FALSE or f.op == "F":
         return f
     return _make("F", (f,))
 
 
 def G(f: Formula) -> Formula:
-    """Always; ``G G f = G f``."""
+    """Always: ``G f`` holds if ``f`` holds at every position.
+
+    ``G G f`` is ``G f``; constants are kept.
+
+    Parameters
+    ----------
+    f : Formula
+        The operand.
+
+    Returns
+    -------
+    Formula
+
+    Examples
+    --------
+    >>> from pmc_kit.ltl import Ap, G
+    >>> str(G(Ap("a"))), G(G(Ap("a"))) is G(Ap("a"))
+    ('G a', True)
+    """
     if f is TRUE or f is FALSE or f.op == "G":
         return f
     return _make("G", (f,))
 
 
 def U(a: Formula, b: Formula) -> Formula:
-    """Strong until ``a U b``."""
+    """Strong until: ``a U b`` holds if ``b`` holds eventually and ``a`` until then.
+
+    ``true U b`` is ``F b``; ``a U b`` is ``b`` when ``b`` is a constant, ``a`` is ``false`` or ``a`` is ``b``.
+
+    Parameters
+    ----------
+    a, b : Formula
+        The left and right operands.
+
+    Returns
+    -------
+    Formula
+
+    Examples
+    --------
+    >>> from pmc_kit.ltl import FALSE, TRUE, Ap, U
+    >>> a, b = Ap("a"), Ap("b")
+    >>> str(U(a, b)), str(U(TRUE, b))
+    ('a U b', 'F b')
+    """
     if b is TRUE or b is FALSE or a is FALSE or a is b:
         return b
     if a is TRUE:
@@ -345,7 +558,26 @@ def U(a: Formula, b: Formula) -> Formula:
 
 
 def R(a: Formula, b: Formula) -> Formula:
-    """Release ``a R b`` (weak; dual of U)."""
+    """Release: ``a R b`` holds if ``b`` holds up to and including the first ``a``, or forever.
+
+    The dual of :func:`U` (``a R b`` is ``!(!a U !b)``); ``false R b`` is ``G b``.
+
+    Parameters
+    ----------
+    a, b : Formula
+        The left and right operands.
+
+    Returns
+    -------
+    Formula
+
+    Examples
+    --------
+    >>> from pmc_kit.ltl import FALSE, TRUE, Ap, R
+    >>> a, b = Ap("a"), Ap("b")
+    >>> str(R(a, b)), str(R(FALSE, b))
+    ('a R b', 'G b')
+    """
     if b is TRUE or b is FALSE or a is TRUE or a is b:
         return b
     if a is FALSE:
@@ -354,7 +586,26 @@ def R(a: Formula, b: Formula) -> Formula:
 
 
 def W(a: Formula, b: Formula) -> Formula:
-    """Weak until ``a W b = (a U b) | G a``."""
+    """Weak until: ``a W b`` is ``(a U b) | G a``.
+
+    ``a W true`` and ``true W b`` are ``true``; ``false W b`` is ``b``.
+
+    Parameters
+    ----------
+    a, b : Formula
+        The left and right operands.
+
+    Returns
+    -------
+    Formula
+
+    Examples
+    --------
+    >>> from pmc_kit.ltl import FALSE, TRUE, Ap, W
+    >>> a, b = Ap("a"), Ap("b")
+    >>> str(W(a, b)), W(TRUE, b)
+    ('a W b', parse_ltl('true'))
+    """
     if b is TRUE or a is TRUE:
         return TRUE
     if a is FALSE or a is b:
@@ -365,7 +616,26 @@ def W(a: Formula, b: Formula) -> Formula:
 
 
 def M(a: Formula, b: Formula) -> Formula:
-    """Strong release ``a M b = b U (a & b)``."""
+    """Strong release: ``a M b`` is ``b U (a & b)``.
+
+    ``a M false`` and ``false M b`` are ``false``; ``true M b`` is ``b``.
+
+    Parameters
+    ----------
+    a, b : Formula
+        The left and right operands.
+
+    Returns
+    -------
+    Formula
+
+    Examples
+    --------
+    >>> from pmc_kit.ltl import FALSE, TRUE, Ap, M
+    >>> a, b = Ap("a"), Ap("b")
+    >>> str(M(a, b)), M(TRUE, b) is b
+    ('a M b', True)
+    """
     if b is FALSE or a is FALSE:
         return FALSE
     if a is TRUE or a is b:
@@ -413,7 +683,25 @@ def spot_ap(name: str) -> str:
 
 
 def to_spot(f: Formula) -> str:
-    """Spot's syntax, with minimal but unambiguous parentheses."""
+    """Print a formula in Spot's syntax, with minimal but unambiguous parentheses.
+
+    ``str(f)`` is the same; the text parses back to ``f`` with
+    :func:`~pmc_kit.ltl.parse_ltl` and is read by Spot, Owl and Storm.
+
+    Parameters
+    ----------
+    f : Formula
+
+    Returns
+    -------
+    str
+
+    Examples
+    --------
+    >>> from pmc_kit.ltl import parse_ltl, to_spot
+    >>> to_spot(parse_ltl("◇(A ∧ ◇T) ∧ □¬C"))
+    'G !C & F(A & F T)'
+    """
     return _spot(f)
 
 

@@ -19,19 +19,31 @@ FORMATS = ("spot", "prism", "latex")
 
 # -- PRISM / Storm -----------------------------------------------------------
 def to_prism(f: Formula, *, ap_format=None) -> str:
-    """PRISM/Storm path-formula syntax, fully parenthesised.
+    """Print a formula in PRISM/Storm path-formula syntax, fully parenthesised.
 
     PRISM binds ``&`` tighter than ``F``/``G``/``U`` and Storm rejects ``W``, ``R``,
     ``M``, ``=>``, ``<=>`` and ``xor`` inside path formulas, so those are rewritten:
     ``a -> b = !a | b``, ``a <-> b = (a & b) | (!a & !b)``, ``a R b = !(!a U !b)``,
-    ``a W b = (a U b) | G a``, ``a M b = b U (a & b)``.  Propositions are printed as
-    quoted labels (``"goal"``) unless ``ap_format`` maps a name to other text.
+    ``a W b = (a U b) | G a``, ``a M b = b U (a & b)``.
+
+    Parameters
+    ----------
+    f : Formula
+    ap_format : callable, optional
+        ``ap_format(name) -> str`` prints a proposition; by default as a quoted
+        label (``"goal"``).
+
+    Returns
+    -------
+    str
 
     Examples
     --------
     >>> from pmc_kit.ltl import parse_ltl
     >>> to_prism(parse_ltl("F(A & F T)"))
     'F ("A" & (F "T"))'
+    >>> to_prism(parse_ltl("a W b"), ap_format=str.upper)
+    '(A U B) | (G A)'
     """
     fmt = ap_format or (lambda n: '"' + n + '"')
     return _prism(f, fmt, top=True)
@@ -91,7 +103,24 @@ _LATEX_ESC = {"\\": r"\textbackslash{}", "_": r"\_", "&": r"\&", "%": r"\%", "$"
 
 
 def to_latex(f: Formula) -> str:
-    r"""LaTeX math-mode text, e.g. ``\Diamond (\mathit{A} \wedge \Diamond \mathit{T})``."""
+    r"""Print a formula as LaTeX math-mode text.
+
+    Parameters
+    ----------
+    f : Formula
+
+    Returns
+    -------
+    str
+        Uses ``\Diamond``, ``\Box``, ``\bigcirc``, ``\neg``, ``\wedge``, ...;
+        propositions in ``\mathit``.
+
+    Examples
+    --------
+    >>> from pmc_kit.ltl import parse_ltl
+    >>> print(to_latex(parse_ltl("G !c")))
+    \Box \neg \mathit{c}
+    """
     op = f.op
     if op == "tt":
         return r"\top"
@@ -110,7 +139,29 @@ def to_latex(f: Formula) -> str:
 
 
 def to_string(f: Formula, fmt: str = "spot") -> str:
-    """Print in one of :data:`FORMATS`."""
+    """Print a formula in one of :data:`FORMATS`: ``"spot"``, ``"prism"`` or ``"latex"``.
+
+    Parameters
+    ----------
+    f : Formula
+    fmt : str, default ``"spot"``
+        The format (as ``pmckit ltl --format``).
+
+    Returns
+    -------
+    str
+
+    Raises
+    ------
+    ValueError
+        For an unknown format.
+
+    Examples
+    --------
+    >>> from pmc_kit.ltl import parse_ltl
+    >>> [to_string(parse_ltl("F a"), fmt) for fmt in ("spot", "prism")]
+    ['F a', 'F "a"']
+    """
     if fmt == "spot":
         return to_spot(f)
     if fmt == "prism":
