@@ -129,19 +129,98 @@ def _product(d1: DRA, d2: DRA, op: str, max_states=None, deadline=None) -> DRA:
 
 def dra_union(d1: DRA, d2: DRA, *, max_states: int | None = None,
               deadline: float | None = None) -> DRA:
-    """A DRA for ``L(d1) ∪ L(d2)`` (APs are united)."""
+    """A DRA for the union of two languages, ``L(d1) ∪ L(d2)``.
+
+    Parameters
+    ----------
+    d1, d2 : DRA
+        The automata; their propositions are united.
+    max_states : int, optional
+        Bound on the size of the product automaton.
+    deadline : float, optional
+        A :func:`time.monotonic` value at which to give up.
+
+    Returns
+    -------
+    DRA
+
+    Raises
+    ------
+    LimitExceeded
+        If a limit is exceeded.
+
+    Examples
+    --------
+    >>> from pmc_kit.automata import dra_union, translate
+    >>> u = dra_union(translate("G a"), translate("F b"))
+    >>> u.aps, u.accepts([], [{"a"}]), u.accepts([{"b"}], [set()]), u.accepts([], [set()])
+    (('a', 'b'), True, True, False)
+    """
     return _product(d1, d2, "|", max_states, deadline)
 
 
 def dra_intersection(d1: DRA, d2: DRA, *, max_states: int | None = None,
                      deadline: float | None = None) -> DRA:
-    """A DRA for ``L(d1) ∩ L(d2)`` (APs are united)."""
+    """A DRA for the intersection of two languages, ``L(d1) ∩ L(d2)``.
+
+    Parameters
+    ----------
+    d1, d2 : DRA
+        The automata; their propositions are united.
+    max_states : int, optional
+        Bound on the size of the product automaton.
+    deadline : float, optional
+        A :func:`time.monotonic` value at which to give up.
+
+    Returns
+    -------
+    DRA
+
+    Raises
+    ------
+    LimitExceeded
+        If a limit is exceeded.
+
+    Examples
+    --------
+    >>> from pmc_kit.automata import dra_intersection, translate
+    >>> both = dra_intersection(translate("G F a"), translate("G F b"))
+    >>> both.accepts([], [{"a"}, {"b"}]), both.accepts([], [{"a"}])
+    (True, False)
+    """
     return _product(d1, d2, "&", max_states, deadline)
 
 
 def dra_complement(d: DRA, *, max_pairs: int = 4, max_states: int | None = None,
                    deadline: float | None = None) -> DRA:
-    """A DRA for the complement of ``L(d)`` (needs ``num_pairs <= max_pairs``)."""
+    """A DRA for the complement of ``L(d)``.
+
+    Parameters
+    ----------
+    d : DRA
+    max_pairs : int, default 4
+        The largest number of Rabin pairs accepted (the complement of a Rabin
+        condition is a Streett condition, whose conversion grows with the pairs).
+    max_states : int, optional
+        Bound on the size of the result.
+    deadline : float, optional
+        A :func:`time.monotonic` value at which to give up.
+
+    Returns
+    -------
+    DRA
+
+    Raises
+    ------
+    LimitExceeded
+        If ``d`` has more than ``max_pairs`` pairs or a limit is exceeded.
+
+    Examples
+    --------
+    >>> from pmc_kit.automata import dra_complement, equivalent, translate
+    >>> equivalent(dra_complement(translate("G F a")), translate("F G !a"))
+    True
+    """
     p = d.num_pairs
     if p > max_pairs:
         raise LimitExceeded(f"complementing a DRA with {p} pairs (limit {max_pairs})")

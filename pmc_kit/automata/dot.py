@@ -14,8 +14,29 @@ def _esc(s: str) -> str:
 
 
 def to_dot(aut, *, name: str | None = None) -> str:
-    """DOT text of a :class:`DRA` (Rabin marks per state) or an :class:`NBA`
-    (acceptance sets on edges)."""
+    """Draw an automaton as GraphViz DOT text.
+
+    A :class:`DRA` shows its Rabin marks per state (``-i`` for ``Fin_i``, ``+i``
+    for ``Inf_i``), an :class:`NBA` its acceptance sets on the edges; edges are
+    labelled with Boolean guards over the propositions.
+
+    Parameters
+    ----------
+    aut : DRA or NBA
+    name : str, optional
+        The graph's name (default: the automaton's name).
+
+    Returns
+    -------
+    str
+
+    Examples
+    --------
+    >>> from pmc_kit.automata import to_dot, translate
+    >>> dot = to_dot(translate("F a"))
+    >>> dot.splitlines()[0], "0 -> 1" in dot
+    ('digraph "F a" {', True)
+    """
     lines = [f'digraph "{_esc(name or getattr(aut, "name", None) or "automaton")}" {{',
              "  rankdir=LR;", '  node [shape=circle, fontname="Helvetica"];',
              '  edge [fontname="Helvetica"];', '  I [label="", shape=none, width=0];']

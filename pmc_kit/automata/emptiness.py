@@ -33,11 +33,28 @@ def accepting_cycle_states(dra, pair: int | None = None, *, edges=None) -> np.nd
     cycle (several states or a self-loop) and an ``Inf_i`` state.  These are exactly the
     states that some run accepted by pair ``i`` visits infinitely often.
 
-    ``pair=None`` gives ``bool[pairs, Q]`` (one row per pair), an integer ``i`` gives
-    ``bool[Q]`` for pair ``i``.  ``edges``: the edges ``(src, dst)`` of the graph when the
-    caller has them (as :func:`~pmc_kit.automata.graph.table_edges` gives them); edges
-    between different strongly connected components may be left out, since they lie on
-    no cycle.
+    Parameters
+    ----------
+    dra : DRA
+    pair : int, optional
+        One pair; by default all pairs.
+    edges : (int array, int array), optional
+        The edges ``(src, dst)`` of the graph when the caller has them (as
+        :func:`~pmc_kit.automata.graph.table_edges` gives them); edges between
+        different strongly connected components may be left out, since they lie on
+        no cycle.
+
+    Returns
+    -------
+    bool array
+        ``bool[pairs, Q]`` (one row per pair), or ``bool[Q]`` for one ``pair``.
+
+    Examples
+    --------
+    >>> from pmc_kit.automata import accepting_cycle_states, translate
+    >>> dra = translate("F(a & X G !a)")
+    >>> accepting_cycle_states(dra).tolist() == [list(dra.inf[0] & ~dra.fin[0])]
+    True
     """
     delta = np.asarray(dra.delta)
     n = delta.shape[0]
@@ -58,9 +75,26 @@ def accepting_cycle_states(dra, pair: int | None = None, *, edges=None) -> np.nd
 
 
 def nonempty_states(dra) -> np.ndarray:
-    """``bool[Q]``: the states from which some word is accepted, i.e. the states that can
-    reach (in the automaton graph) a state of :func:`accepting_cycle_states` of some
-    pair."""
+    """The states from which some word is accepted.
+
+    These are the states that can reach, in the automaton graph, a state of
+    :func:`accepting_cycle_states` of some pair.
+
+    Parameters
+    ----------
+    dra : DRA
+
+    Returns
+    -------
+    bool array of shape (Q,)
+
+    Examples
+    --------
+    >>> from pmc_kit.automata import nonempty_states, translate
+    >>> dra = translate("a U b")
+    >>> int(nonempty_states(dra).sum()) == dra.num_states - 1     # all but the sink
+    True
+    """
     src, dst = table_edges(np.asarray(dra.delta))
     good = accepting_cycle_states(dra, edges=(src, dst)).any(axis=0)
     return backward_reachable(len(good), src, dst, good)

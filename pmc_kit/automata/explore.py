@@ -31,7 +31,27 @@ __all__ = ["SafraLimits", "explore", "succ_tables", "letter_classes", "letter_gr
 
 
 class SafraLimits:
-    """Size/time limits shared by the constructions."""
+    """Size and time limits shared by the determinisation constructions.
+
+    Parameters
+    ----------
+    max_states : int, optional
+        Raise :class:`~pmc_kit.errors.LimitExceeded` when a construction grows larger.
+    deadline : float, optional
+        A :func:`time.monotonic` value after which the constructions give up.
+    progress : callable, optional
+        Called as ``progress(n)`` now and then with the number of states so far.
+
+    Examples
+    --------
+    >>> from pmc_kit.automata import SafraLimits, determinize, translate_nba
+    >>> from pmc_kit.errors import LimitExceeded
+    >>> try:
+    ...     determinize(translate_nba("F G a | G F b"), SafraLimits(max_states=1))
+    ... except LimitExceeded as e:
+    ...     print("stopped:", e)
+    stopped: ...more than the limit of 1
+    """
 
     def __init__(self, max_states: int | None = None, deadline: float | None = None,
                  progress: Callable[[int], None] | None = None):

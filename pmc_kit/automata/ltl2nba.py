@@ -204,11 +204,42 @@ def ltl_to_tgba(f: Formula, aps: tuple[str, ...] | None = None, *,
                 max_states: int | None = None, deadline: float | None = None,
                 progress: Callable[[int], None] | None = None,
                 reduce: bool = True) -> NBA:
-    """Translate an LTL formula into a TGBA with the same language.
+    """Translate an LTL formula into a transition-based generalised Büchi automaton (TGBA).
 
-    ``aps`` defaults to the formula's propositions (sorted).  ``max_states``
-    and ``deadline`` (a :func:`time.monotonic` value) raise
-    :class:`~pmc_kit.errors.LimitExceeded`.
+    A tableau construction on the formula's negation normal form, with one
+    acceptance set per ``U``/``F`` subformula; the result is reduced by direct
+    simulation unless ``reduce=False``.
+
+    Parameters
+    ----------
+    f : Formula
+    aps : tuple of str, optional
+        The propositions in bit order (default: the formula's, sorted).
+    max_states : int, optional
+        Bound on the number of states.
+    deadline : float, optional
+        A :func:`time.monotonic` value at which to give up.
+    progress : callable, optional
+        Called as ``progress(n)`` with the number of states so far.
+    reduce : bool, default True
+        Reduce the automaton by simulation.
+
+    Returns
+    -------
+    NBA
+
+    Raises
+    ------
+    LimitExceeded
+        If ``max_states`` or ``deadline`` is exceeded.
+
+    Examples
+    --------
+    >>> from pmc_kit.automata import ltl_to_tgba
+    >>> from pmc_kit.ltl import parse_ltl
+    >>> nba = ltl_to_tgba(parse_ltl("G F a & G F b"))
+    >>> nba.num_acc, nba.accepts([], [{"a"}, {"b"}]), nba.accepts([], [{"a"}])
+    (2, True, False)
     """
     if aps is None:
         aps = tuple(f.aps())

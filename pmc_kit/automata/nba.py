@@ -32,7 +32,44 @@ Edge = tuple  # (guard:int, dst:int, acc:int)
 
 
 class NBA:
-    """A transition-based generalised Büchi automaton."""
+    """A transition-based generalised Büchi automaton (TGBA).
+
+    Edges carry a guard (a bitmask over the letters: bit ``l`` set if letter ``l``
+    is allowed) and a set of acceptance marks (a bitmask over ``num_acc`` sets).  A
+    run is accepted when it takes an edge of every acceptance set infinitely often.
+    With ``num_acc == 0`` every infinite run is accepted.
+
+    Parameters
+    ----------
+    aps : sequence of str
+        The propositions, in bit order.
+    num_states : int
+    init : iterable of int
+        The initial states.
+    edges : sequence of sequences of (guard, destination, marks)
+        The edges of every state; edges to the same destination with the same
+        marks are merged, and edges with an empty guard dropped.
+    num_acc : int
+        The number of acceptance sets.
+    name : str, optional
+
+    Raises
+    ------
+    ValueError
+        If an edge or an initial state refers to a state out of range.
+
+    Examples
+    --------
+    ``G F a`` with one state: the edge reading ``a`` (letter 1, guard ``0b10``) is
+    in acceptance set 0, the edge reading ``!a`` (guard ``0b01``) in none.
+
+    >>> from pmc_kit.automata import NBA
+    >>> gfa = NBA(["a"], 1, [0], [[(0b10, 0, 0b1), (0b01, 0, 0)]], num_acc=1)
+    >>> gfa.accepts([], [{"a"}, set()]), gfa.accepts([{"a"}], [set()])
+    (True, False)
+    >>> gfa.is_deterministic(), gfa.num_edges()     # edges between distinct state pairs
+    (True, 1)
+    """
 
     __slots__ = ("aps", "num_states", "init", "edges", "num_acc", "name")
 
@@ -84,7 +121,24 @@ class NBA:
 
     # ----------------------------------------------------------- semantics
     def accepts(self, prefix: Sequence, loop: Sequence) -> bool:
-        """Whether some run on ``prefix loop^omega`` (``loop`` repeated forever) is accepting."""
+        """Whether some run on ``prefix loop^omega`` (``loop`` repeated forever) is accepting.
+
+        Parameters
+        ----------
+        prefix : sequence of letters
+            Ints, AP names or collections of true AP names.
+        loop : sequence of letters
+            Not empty.
+
+        Returns
+        -------
+        bool
+
+        Raises
+        ------
+        ValueError
+            If ``loop`` is empty.
+        """
         if len(loop) == 0:
             raise ValueError("the loop of a lasso word must not be empty")
         word = [self.letter(x) for x in list(prefix) + list(loop)]

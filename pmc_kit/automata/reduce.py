@@ -125,7 +125,25 @@ def _included(d1: DRA, d2: DRA) -> bool:
 
 
 def equivalent(d1: DRA, d2: DRA) -> bool:
-    """Whether two DRAs over the same APs accept the same language."""
+    """Whether two DRAs over the same propositions accept the same language.
+
+    Parameters
+    ----------
+    d1, d2 : DRA
+        Automata with equal ``aps``.
+
+    Returns
+    -------
+    bool
+
+    Examples
+    --------
+    >>> from pmc_kit.automata import equivalent, translate
+    >>> equivalent(translate("!(a U b)"), translate("!b W (!a & !b)"))
+    True
+    >>> equivalent(translate("a U b"), translate("a W b"))
+    False
+    """
     if d1.aps != d2.aps:
         raise ValueError("the automata must have the same APs")
     return _included(d1, d2) and _included(d2, d1)
@@ -166,19 +184,41 @@ def _merge_round(d: DRA, max_checks: int, deadline: float | None) -> tuple[DRA, 
 def merge_equivalent_states(d: DRA, *, max_checks: int = 150, max_states: int = 100,
                             max_work: int = 1_000_000,
                             deadline: float | None = None) -> DRA:
-    """Greedily merge states with equal residual languages (each merge checked).
+    """Greedily merge states with equal residual languages, checking every merge.
 
-    ``d`` should be minimised; the result is minimised and equivalent to
-    ``d``.  In one round the classes of states with equal residual languages
-    are computed; each state is offered to the first state of its class,
-    then (if that merge changed the language) to the other members; a merge
-    is kept iff the automaton is still equivalent to the round's input.
-    Rounds are repeated while the automaton shrinks.  At most ``max_checks``
-    equivalence checks are made in all (so the result does not depend on
-    the machine's speed); nothing is done when ``d`` has more than
-    ``max_states`` states or when ``states² × letters`` (the size of the
-    product in the residual check) exceeds ``max_work``; ``deadline`` (a
-    :func:`time.monotonic` value) stops early with the best automaton so far.
+    In one round the classes of states with equal residual languages are computed;
+    each state is offered to the first state of its class, then (if that merge
+    changed the language) to the other members; a merge is kept iff the automaton
+    is still equivalent to the round's input.  Rounds are repeated while the
+    automaton shrinks.  The number of checks is bounded, not the time, so the
+    result does not depend on the machine's speed.
+
+    Parameters
+    ----------
+    d : DRA
+        A minimised automaton.
+    max_checks : int, default 150
+        At most this many equivalence checks in all.
+    max_states : int, default 100
+        Nothing is done for larger automata.
+    max_work : int, default 1000000
+        Nothing is done when ``states**2 * letters`` (the size of the product in
+        the residual check) exceeds it.
+    deadline : float, optional
+        A :func:`time.monotonic` value at which to stop with the best automaton so far.
+
+    Returns
+    -------
+    DRA
+        Minimised, equivalent to ``d``, and no larger.
+
+    Examples
+    --------
+    >>> from pmc_kit.automata import equivalent, merge_equivalent_states, translate
+    >>> d = translate("G F a & G F b")
+    >>> m = merge_equivalent_states(d)
+    >>> m.num_states <= d.num_states, equivalent(m, d)
+    (True, True)
     """
     cur = d
     if d.num_states ** 2 * d.num_letters > max_work:

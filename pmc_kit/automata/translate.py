@@ -78,11 +78,33 @@ def _size(d: DRA):
 
 
 def determinize(aut: NBA, limits: SafraLimits | None = None, *, method: str = "auto") -> DRA:
-    """A DRA for the language of ``aut``.
+    """Determinise a generalised Büchi automaton into a DRA with the same language.
 
-    ``method``: ``"auto"`` (deterministic input as is, weak input by the
-    breakpoint construction, otherwise Safra), or one of ``"dba"``,
-    ``"weak"``, ``"safra"``.
+    Parameters
+    ----------
+    aut : NBA
+    limits : SafraLimits, optional
+        Size and time limits of the construction.
+    method : ``"auto"``, ``"dba"``, ``"weak"`` or ``"safra"``, default ``"auto"``
+        ``"auto"`` takes a deterministic input as it is (``"dba"``), a weak one
+        through the breakpoint construction (``"weak"``) and anything else through
+        Safra's construction.
+
+    Returns
+    -------
+    DRA
+
+    Raises
+    ------
+    LimitExceeded
+        If a limit is exceeded.
+
+    Examples
+    --------
+    >>> from pmc_kit.automata import determinize, translate_nba
+    >>> dra = determinize(translate_nba("F G a"))
+    >>> dra.accepts([set()], [{"a"}]), dra.accepts([], [{"a"}, set()])
+    (True, False)
     """
     limits = limits or SafraLimits()
     if not aut.init:

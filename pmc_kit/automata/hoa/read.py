@@ -423,14 +423,51 @@ class _Parser:
 
 
 def parse_hoa(text: str, *, kind: str = "auto", keep_states: bool = False):
-    """Read a HOA v1 automaton.
+    """Read an automaton in HOA v1.
 
-    ``kind="auto"``: a deterministic automaton becomes a :class:`DRA`
-    (whatever its Fin/Inf condition), a nondeterministic one an
-    :class:`NBA` (generalised Büchi).  ``kind="dra"`` / ``"nba"`` force one.
-    ``keep_states=True`` (with ``kind="dra"``) keeps the file's state numbers and
-    does not reduce the automaton, so that other data can refer to its states; this
-    needs state-based acceptance with a Rabin-like condition (as :func:`to_hoa` writes).
+    Parameters
+    ----------
+    text : str
+        The HOA text (one automaton).
+    kind : ``"auto"``, ``"dra"`` or ``"nba"``, default ``"auto"``
+        ``"auto"``: a deterministic automaton becomes a :class:`DRA` (whatever its
+        Fin/Inf condition), a nondeterministic one an :class:`NBA` (generalised
+        Büchi); ``"dra"`` and ``"nba"`` force one.
+    keep_states : bool, default False
+        With ``kind="dra"``: keep the file's state numbers and do not reduce the
+        automaton, so that other data can refer to its states; this needs
+        state-based acceptance with a Rabin-like condition (as :func:`to_hoa`
+        writes).
+
+    Returns
+    -------
+    DRA or NBA
+
+    Raises
+    ------
+    HoaSyntaxError
+        If the text is not HOA v1 (with line, column and a caret).
+    UnsupportedError
+        For acceptance conditions or automata that cannot be converted.
+
+    Examples
+    --------
+    >>> from pmc_kit.automata import parse_hoa
+    >>> dra = parse_hoa('''HOA: v1
+    ... States: 2
+    ... Start: 0
+    ... AP: 1 "a"
+    ... Acceptance: 1 Inf(0)
+    ... --BODY--
+    ... State: 0
+    ... [0] 1
+    ... [!0] 0
+    ... State: 1 {0}
+    ... [0] 1
+    ... [!0] 0
+    ... --END--''')
+    >>> dra.num_states, dra.accepts([], [{"a"}, set()]), dra.accepts([], [set()])
+    (2, True, False)
     """
     a = _Parser(text).parse()
     if keep_states:

@@ -25,7 +25,34 @@ def _label(g: int, k: int) -> str:
 
 
 def to_hoa(aut, *, name: str | None = None, tool: str = "pmc_kit") -> str:
-    """The HOA v1 text of a :class:`DRA` or an :class:`NBA`."""
+    """Print an automaton in HOA v1 (read back by Spot, Owl and :func:`parse_hoa`).
+
+    A :class:`DRA` is written with state-based acceptance ``Rabin n`` (pair ``i`` is
+    ``Fin(2i) & Inf(2i+1)``), an :class:`NBA` with transition-based generalised
+    Büchi acceptance.
+
+    Parameters
+    ----------
+    aut : DRA or NBA
+    name : str, optional
+        The ``name:`` header (default: the automaton's name).
+    tool : str, default ``"pmc_kit"``
+        The ``tool:`` header.
+
+    Returns
+    -------
+    str
+        The HOA text, ending with ``--END--`` and a newline.
+
+    Examples
+    --------
+    >>> from pmc_kit.automata import parse_hoa, to_hoa, translate
+    >>> text = to_hoa(translate("G F a"))
+    >>> print(text.splitlines()[5:8])
+    ['AP: 1 "a"', 'acc-name: Rabin 1', 'Acceptance: 2 (Fin(0)&Inf(1))']
+    >>> parse_hoa(text).accepts([], [{"a"}, set()])
+    True
+    """
     if isinstance(aut, DRA):
         return _dra_to_hoa(aut, name, tool)
     if isinstance(aut, NBA):
