@@ -88,12 +88,47 @@ def _fmt(p: float) -> str:
 
 
 def to_prism(model: SparseMDP, *, module: str = "m", var: str = "s") -> str:
-    """The model as a one-module PRISM program over one variable ``s``.
+    """Write a model as a one-module PRISM program over one variable.
 
-    State ``i`` of ``model`` is ``s=i``; each choice is one command.  For a
-    model with several initial states an ``init ... endinit`` block is used.
-    A PRISM builder evaluates every command in every state, so for models
-    beyond ~10^4 states prefer :func:`to_drn`.
+    State ``i`` of ``model`` is ``s=i``; each choice is one command, and the labels
+    (except ``init`` and ``deadlock``) become PRISM labels.  For a model with
+    several initial states an ``init ... endinit`` block is used.  A PRISM builder
+    evaluates every command in every state, so for models beyond about 10^4 states
+    prefer :func:`to_drn`.
+
+    Parameters
+    ----------
+    model : SparseMDP
+    module : str, default ``"m"``
+        The module's name.
+    var : str, default ``"s"``
+        The state variable's name.
+
+    Returns
+    -------
+    str
+
+    See Also
+    --------
+    write_prism : the same, written to a file.
+
+    Examples
+    --------
+    >>> from pmc_kit.explicit import SparseMDP
+    >>> m = SparseMDP.from_dict({0: {"go": {0: 0.5, 1: 0.5}}, 1: {"go": {1: 1.0}}},
+    ...                         labels={"goal": [1]})
+    >>> print(to_prism(m))
+    // exported by pmc_kit from an explicit MDP with 2 states
+    mdp
+    <BLANKLINE>
+    module m
+      s : [0..1] init 0;
+      [go] s=0 -> 0.5:(s'=0) + 0.5:(s'=1);
+      [go] s=1 -> 1.0:(s'=1);
+    endmodule
+    <BLANKLINE>
+    label "goal" = s=1;
+    <BLANKLINE>
     """
     n = model.num_states
     acts = _action_map(model)
@@ -126,6 +161,15 @@ def to_prism(model: SparseMDP, *, module: str = "m", var: str = "s") -> str:
 
 
 def write_prism(model: SparseMDP, path: str | Path, **kw) -> None:
+    """Write :func:`to_prism` of a model to a file.
+
+    Parameters
+    ----------
+    model : SparseMDP
+    path : str or Path
+    **kw
+        ``module`` and ``var``, as for :func:`to_prism`.
+    """
     Path(path).write_text(to_prism(model, **kw))
 
 
@@ -134,11 +178,45 @@ def _label_names(model: SparseMDP) -> list[str]:
 
 
 def to_tra_lab(model: SparseMDP) -> tuple[str, str]:
-    """Storm's explicit format: the ``.tra`` and ``.lab`` file contents.
+    """Write a model in Storm's explicit format: the ``.tra`` and ``.lab`` files.
 
-    ``.tra`` starts with ``dtmc`` or ``mdp``; a DTMC line is ``src dst p``, an
-    MDP line ``src k dst p`` with ``k`` the choice's index within its state.
-    Label names must not contain spaces (they are sanitised).
+    ``.tra`` starts with ``dtmc`` or ``mdp``; a DTMC line is ``src dst p``, an MDP
+    line ``src k dst p`` with ``k`` the choice's index within its state.  ``.lab``
+    declares ``init`` and the model's labels (``deadlock`` aside; names that are
+    not identifiers are made safe) and lists the labels of every state.
+
+    Parameters
+    ----------
+    model : SparseMDP
+
+    Returns
+    -------
+    (str, str)
+        The contents of the ``.tra`` and the ``.lab`` file.
+
+    See Also
+    --------
+    write_tra_lab : the same, written to two files.
+
+    Examples
+    --------
+    >>> from pmc_kit.explicit import SparseMDP
+    >>> m = SparseMDP.from_dict({0: {"go": {0: 0.5, 1: 0.5}}, 1: {"go": {1: 1.0}}},
+    ...                         labels={"goal": [1]})
+    >>> tra, lab = to_tra_lab(m)
+    >>> print(tra)
+    mdp
+    0 0 0 0.5
+    0 0 1 0.5
+    1 0 1 1.0
+    <BLANKLINE>
+    >>> print(lab)
+    #DECLARATION
+    init goal
+    #END
+    0 init
+    1 goal
+    <BLANKLINE>
     """
     n = model.num_states
     src = model.choice_state[model.entry_choice]
@@ -169,15 +247,51 @@ def to_tra_lab(model: SparseMDP) -> tuple[str, str]:
 
 
 def write_tra_lab(model: SparseMDP, tra_path: str | Path, lab_path: str | Path) -> None:
+    """Write :func:`to_tra_lab` of a model to two files.
+
+    Parameters
+    ----------
+    model : SparseMDP
+    tra_path, lab_path : str or Path
+        The ``.tra`` and ``.lab`` files.
+    """
     tra, lab = to_tra_lab(model)
     Path(tra_path).write_text(tra)
     Path(lab_path).write_text(lab)
 
 
 def to_drn(model: SparseMDP) -> str:
-    """Storm's DRN (direct encoding) text.  As in Storm's own export, state
-    valuations are a comment line ``//[x=0, y=1]`` after each state line and
-    the unlabelled action is called ``__NOLABEL__``."""
+    """Write a model in Storm's DRN (direct encoding) format.
+
+    As in Storm's own export, state valuations are a comment line ``//[x=0, y=1]``
+    after each state line and the unlabelled action is called ``__NOLABEL__``.
+
+    Parameters
+    ----------
+    model : SparseMDP
+
+    Returns
+    -------
+    str
+
+    See Also
+    --------
+    write_drn : the same, written to a file.
+
+    Examples
+    --------
+    >>> from pmc_kit.explicit import SparseMDP
+    >>> m = SparseMDP.from_dict({0: {"go": {0: 0.5, 1: 0.5}}, 1: {"go": {1: 1.0}}},
+    ...                         labels={"goal": [1]})
+    >>> print(to_drn(m).split("@model")[1].strip())
+    state 0 init
+        action go
+            0 : 0.5
+            1 : 0.5
+    state 1 goal
+        action go
+            1 : 1.0
+    """
     n = model.num_states
     acts = _action_map(model)
     names = _label_names(model)
@@ -213,4 +327,11 @@ def to_drn(model: SparseMDP) -> str:
 
 
 def write_drn(model: SparseMDP, path: str | Path) -> None:
+    """Write :func:`to_drn` of a model to a file.
+
+    Parameters
+    ----------
+    model : SparseMDP
+    path : str or Path
+    """
     Path(path).write_text(to_drn(model))

@@ -29,7 +29,47 @@ Support = Literal["intended", "all"]
 
 @dataclass(frozen=True, eq=False)
 class TransitionSystem:
-    """A finite labelled transition system with weighted edges."""
+    """A finite labelled transition system with weighted edges (no probabilities).
+
+    The planner of :mod:`pmc_kit.checker.pmc` works on it.  States are called
+    *regions*; the edges of region ``r`` are ``range(edge_ptr[r], edge_ptr[r+1])``,
+    each with an input (an index into ``input_names``), a destination and a weight.
+
+    Parameters
+    ----------
+    edge_ptr : int array, shape (n+1,)
+        Edge offsets per region.
+    edge_input, edge_dst : int arrays, shape (e,)
+        The input and the destination of every edge.
+    edge_weight : float array, shape (e,)
+        The cost of every edge.
+    input_names : tuple of str
+    labels : mapping
+        Label name -> ``bool[n]`` mask.
+    initial : int, default 0
+        The initial region.
+    variables : tuple of str, optional
+    valuations : int array, shape (n, len(variables)), optional
+        For :meth:`region_name` and :meth:`valuation`.
+    choice_of_edge : int array, optional
+        For a system made by :meth:`from_mdp`: the model choice of every edge.
+
+    Raises
+    ------
+    ModelError
+        If the arrays are inconsistent.
+
+    Examples
+    --------
+    >>> from pmc_kit.explicit import GridWorld, TransitionSystem
+    >>> ts = TransitionSystem.from_edges(3, [(0, "go", 1), (1, "go", 2, 2.5), (2, "stay", 2)],
+    ...                                  labels={"goal": [2]})
+    >>> ts.num_regions, ts.num_edges, ts.input_names
+    (3, 3, ('go', 'stay'))
+    >>> grid = TransitionSystem.from_mdp(GridWorld(3, 3).build())
+    >>> grid.num_regions, grid.num_edges
+    (9, 45)
+    """
 
     edge_ptr: np.ndarray
     edge_input: np.ndarray
@@ -106,7 +146,22 @@ class TransitionSystem:
     def from_edges(cls, num_regions: int, edges: Sequence[tuple[int, str, int] | tuple[int, str, int, float]],
                    *, labels: Mapping[str, Sequence[int]] | None = None,
                    initial: int = 0) -> "TransitionSystem":
-        """Build from ``(src, input name, dst[, weight])`` tuples (weight 1 by default)."""
+        """Build a transition system from a list of edges.
+
+        Parameters
+        ----------
+        num_regions : int
+        edges : sequence of tuples
+            ``(src, input name, dst)`` or ``(src, input name, dst, weight)``; the
+            weight is 1 by default.
+        labels : mapping, optional
+            Label name -> the regions carrying it.
+        initial : int, default 0
+
+        Returns
+        -------
+        TransitionSystem
+        """
         names: dict[str, int] = {}
         rows = []
         for e in edges:
@@ -131,10 +186,36 @@ class TransitionSystem:
                  weights: np.ndarray | None = None) -> "TransitionSystem":
         """The transition system of an MDP that ignores the motion noise.
 
-        ``support="intended"``: each choice goes to its most likely successor (the
-        lowest-numbered one among equally likely successors); ``"all"``: each choice
-        may go to any successor of positive probability.  ``weights`` are costs per
-        model choice (default 1).  The initial region is the model's first initial state.
+        Parameters
+        ----------
+        mdp : SparseMDP
+        support : ``"intended"`` or ``"all"``, default ``"intended"``
+            ``"intended"``: each choice goes to its most likely successor (the
+            lowest-numbered one among equally likely successors); ``"all"``: each
+            choice may go to any successor of positive probability.
+        weights : float array of shape (choices,), optional
+            The cost of every model choice (default 1).
+
+        Returns
+        -------
+        TransitionSystem
+            Regions are the model's states, inputs its actions; the initial region is
+            the model's first initial state.
+
+        Raises
+        ------
+        ValueError
+            For an unknown ``support``.
+
+        Examples
+        --------
+        >>> from pmc_kit.explicit import GridWorld, TransitionSystem
+        >>> mdp = GridWorld(3, 1).build()
+        >>> ts = TransitionSystem.from_mdp(mdp)
+        >>> [ts.region_name(int(ts.edge_dst[e])) for e in ts.edges(0)]
+        ['(x=0, y=0)', '(x=1, y=0)', '(x=0, y=0)', '(x=0, y=0)', '(x=0, y=0)']
+        >>> TransitionSystem.from_mdp(mdp, support="all").num_edges > ts.num_edges
+        True
         """
         if support not in ("intended", "all"):
             raise ValueError(f"support: got {support!r}, expected one of ('intended', 'all')")
