@@ -35,7 +35,18 @@ log = logging.getLogger(__name__)
 
 @dataclass
 class BuildResult:
-    """The model plus what happened while building it."""
+    """A built model and what happened while building it.
+
+    Attributes
+    ----------
+    model : SparseMDP
+    deadlocks : int
+        The number of deadlock states given a self-loop.
+    seconds : float
+        The time from the compiled program to the model.
+    constants : dict
+        The constants' values (name -> (type, value)).
+    """
 
     model: SparseMDP
     deadlocks: int = 0
@@ -46,9 +57,26 @@ class BuildResult:
 def build(program: A.Program, constants: Mapping[str, object] | None = None, *,
           fix_deadlocks: bool = True, max_states: int | None = None,
           options: ExploreOptions | None = None) -> BuildResult:
-    """Build ``program`` and return the model with build information (see
-    :func:`build_model`); ``seconds`` is the time from the compiled program to the
-    model (initial states, exploration, labels)."""
+    """Build a PRISM program and report how the build went.
+
+    Parameters
+    ----------
+    program, constants, fix_deadlocks, max_states, options
+        As for :func:`build_model`.
+
+    Returns
+    -------
+    BuildResult
+        The model, the number of deadlock states fixed, the constants' values and
+        the time from the compiled program to the model.
+
+    Examples
+    --------
+    >>> from pmc_kit.prism import build, parse_prism
+    >>> r = build(parse_prism("mdp module m x : [0..2] init 0; [] x<2 -> (x'=x+1); endmodule"))
+    >>> r.model.num_states, r.deadlocks
+    (3, 1)
+    """
     sem = Semantics(program, constants)
     t0 = time.perf_counter()
     init_codes = unique(sem.initial_codes())
@@ -79,15 +107,64 @@ def build(program: A.Program, constants: Mapping[str, object] | None = None, *,
 def build_model(program: A.Program, constants: Mapping[str, object] | None = None, *,
                 fix_deadlocks: bool = True, max_states: int | None = None,
                 options: ExploreOptions | None = None) -> SparseMDP:
-    """Build the reachable state space of ``program`` as a :class:`SparseMDP`.
+    """Build the reachable state space of a PRISM program as a sparse model.
 
-    ``constants`` gives values for the undefined constants (``{"N": 10, "p": 0.3}``,
-    ``{"N": "10"}`` or the text ``"N=10,p=0.3"``; see :mod:`pmc_kit.prism.constants`:
-    constants that the model defines cannot be given).  Deadlock states get a self-loop
-    and the label ``deadlock`` (``fix_deadlocks=False`` raises ModelError
-    instead).  Labels ``init`` and ``deadlock`` are always present.  ``options``
-    choose how the state space is explored (:class:`~pmc_kit.prism.explore.ExploreOptions`;
-    the model is the same for all).
+    Deadlock states get a self-loop and the label ``deadlock``; the labels ``init``
+    and ``deadlock`` are always present.  In a DTMC, several commands enabled in one
+    state are merged uniformly, as PRISM does, with a
+    :class:`~pmc_kit.errors.ModelWarning`.
+
+    Parameters
+    ----------
+    program : Program
+        From :func:`parse_prism`.
+    constants : mapping or str, optional
+        Values for the undefined constants: ``{"N": 10, "p": 0.3}``, ``{"N": "10"}``
+        or the text ``"N=10,p=0.3"`` (:mod:`pmc_kit.prism.constants`); constants that
+        the model defines cannot be given.
+    fix_deadlocks : bool, default True
+        With False, a deadlock state raises :class:`~pmc_kit.errors.ModelError`.
+    max_states : int, optional
+        Raise :class:`~pmc_kit.errors.LimitExceeded` beyond this many states.
+    options : ExploreOptions, optional
+        How the state space is explored (the model is the same for all).
+
+    Returns
+    -------
+    SparseMDP
+        States in the order of exploration, with the labels and valuations.
+
+    Raises
+    ------
+    ModelError
+        For missing, doubly given or unknown constants, probabilities outside
+        ``[0, 1]`` or not summing to 1, a variable leaving its range, ...
+    PrismSyntaxError
+        For type errors, with the position in the program.
+
+    Examples
+    --------
+    >>> from pmc_kit.prism import build_model, parse_prism
+    >>> text = '''
+    ... dtmc
+    ... const int N;
+    ... module walk
+    ...   x : [0..N] init 0;
+    ...   [] x<N -> 0.5:(x'=x+1) + 0.5:(x'=0);
+    ...   [] x=N -> true;
+    ... endmodule
+    ... label "top" = x=N;
+    ... rewards "steps" true : 1; endrewards
+    ... '''
+    >>> model = build_model(parse_prism(text), "N=3")
+    >>> model.kind, model.num_states, model.num_transitions
+    ('dtmc', 4, 7)
+    >>> [model.state_name(s) for s in range(model.num_states)]
+    ['(x=0)', '(x=1)', '(x=2)', '(x=3)']
+    >>> build_model(parse_prism(text))
+    Traceback (most recent call last):
+    ...
+    pmc_kit.errors.ModelError: ...N...
     """
     return build(program, constants, fix_deadlocks=fix_deadlocks, max_states=max_states,
                  options=options).model

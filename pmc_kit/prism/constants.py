@@ -57,10 +57,32 @@ MAX_VALUES = 100_000
 
 def parse_constants(spec: str | Mapping[str, object] | None, *, option: str = "--const"
                     ) -> dict[str, object]:
-    """``"N=10,p=0.3"`` -> ``{"N": "10", "p": "0.3"}`` (a mapping is copied).
+    """Split the ``--const`` text into names and values.
 
     Values stay text (ranges too: ``"N=2:6"`` gives ``{"N": "2:6"}``); they get
-    their types from the declarations.  A name given twice is an error.
+    their types from the declarations.
+
+    Parameters
+    ----------
+    spec : str, mapping or None
+        ``"N=10,p=0.3"``; a mapping is copied, None gives ``{}``.
+    option : str, default ``"--const"``
+        The option named in error messages.
+
+    Returns
+    -------
+    dict
+
+    Raises
+    ------
+    OptionError
+        For a malformed item or a name given twice.
+
+    Examples
+    --------
+    >>> from pmc_kit.prism import parse_constants
+    >>> parse_constants("N=10,p=0.3,b=true")
+    {'N': '10', 'p': '0.3', 'b': 'true'}
     """
     if spec is None:
         return {}
@@ -426,13 +448,37 @@ def evaluate_constants(decls: Sequence[A.Constant], given: Mapping[str, object],
 
 def resolve_constants(program: A.Program, given: Mapping[str, object] | None = None, *,
                       needed: Iterable[str] | None = None) -> dict[str, tuple[str, object]]:
-    """The model's constants: ``name -> (type, value)``.
+    """The values of a program's constants, given and defined.
 
-    ``given`` supplies values for undefined constants (a mapping or the
-    ``--const`` text); giving a constant that the model defines, or one it does
-    not declare, is an error.  The undefined constants that ``needed`` uses
-    (default: the model's expressions, see :func:`model_uses`) must be given; the
-    others may stay undefined and are left out, with what depends on them.
+    Parameters
+    ----------
+    program : Program
+    given : mapping or str, optional
+        Values for undefined constants (a mapping or the ``--const`` text); giving
+        a constant that the model defines, or one it does not declare, is an error.
+    needed : iterable of str, optional
+        The names whose constants must be known (default: those the model's
+        expressions use).  The other undefined constants may stay undefined and
+        are left out, with what depends on them.
+
+    Returns
+    -------
+    dict
+        ``name -> (type, value)``.
+
+    Raises
+    ------
+    ModelError
+        For a missing, doubly given, defined or unknown constant, or a value of the
+        wrong type (naming the file and the line).
+
+    Examples
+    --------
+    >>> from pmc_kit.prism import parse_prism, resolve_constants
+    >>> prog = parse_prism("dtmc const int N; const double p = 1/N; "
+    ...                    "module m x : [0..N] init 0; [] true -> p:(x'=0) + (1-p):(x'=N); endmodule")
+    >>> resolve_constants(prog, "N=4")
+    {'N': ('int', 4), 'p': ('double', 0.25)}
     """
     given = parse_constants(given)
     mine, _ = assign_given(given, program)
@@ -487,8 +533,12 @@ def property_constants(items: Sequence, given: Mapping[str, object], program: A.
 class ConstantSweep:
     """The given constants and their values: one value each, or several for a range.
 
-    ``model`` and ``properties`` are ``(name, values)`` pairs in declaration order;
-    ``ranged`` the names given as ranges.
+    Attributes
+    ----------
+    model, properties : tuple of (name, values)
+        The constants of the model and of the properties file, in declaration order.
+    ranged : tuple of str
+        The names given as ranges.
     """
 
     model: tuple[tuple[str, tuple], ...] = ()
@@ -530,8 +580,39 @@ class ConstantSweep:
 
 def constant_sweep(given, program: A.Program | None, file_constants: Sequence[A.Constant] = (),
                    file_source: str | None = None, *, option: str = "--const") -> ConstantSweep:
-    """Check the given constants (text or mapping) against the model and the properties
-    file (see :func:`assign_given`) and expand their ranges."""
+    """Check the given constants against a model and a properties file, and expand ranges.
+
+    Parameters
+    ----------
+    given : str or mapping
+        As for :func:`parse_constants`; values may be ranges ``start:end`` or
+        ``start:step:end``.
+    program : Program or None
+        The model.
+    file_constants : sequence of Constant, optional
+        The constants declared by a properties file.
+    file_source : str, optional
+        The properties file's name, for error messages.
+    option : str, default ``"--const"``
+        The option named in error messages.
+
+    Returns
+    -------
+    ConstantSweep
+
+    Raises
+    ------
+    ModelError, OptionError
+        For constants that are unknown, defined, given twice or malformed.
+
+    Examples
+    --------
+    >>> from pmc_kit.prism import constant_sweep, parse_prism
+    >>> prog = parse_prism("dtmc const int N; module m x : [0..N] init 0; endmodule")
+    >>> sweep = constant_sweep("N=2:2:6", prog)
+    >>> sweep.is_range, sweep.model_settings()
+    (True, [{'N': 2}, {'N': 4}, {'N': 6}])
+    """
     given = parse_constants(given, option=option)
     mine, theirs = assign_given(given, program, file_constants, file_source, option=option)
 

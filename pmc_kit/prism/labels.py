@@ -42,13 +42,33 @@ def state_variables(model: SparseMDP) -> tuple[dict[str, tuple[str, int]], np.nd
 
 
 def label_mask(model: SparseMDP, expr: str, *, source: str | None = None) -> np.ndarray:
-    """The states of ``model`` satisfying a PRISM expression, as ``bool[n]``.
+    """The states of a model that satisfy a PRISM expression.
 
-    The expression may use the model's variables (``x<=2 & y=7``), its labels
-    in quotes (``"goal" | "init"``), constants-free arithmetic and the
-    built-in functions.  Raises :class:`PrismSyntaxError` with a position.
+    Parameters
+    ----------
+    model : SparseMDP
+        A model with valuations (built from PRISM or a grid world).
+    expr : str
+        An expression over the model's variables (``x<=2 & y=7``), its labels in
+        quotes (``"goal" | "init"``), arithmetic without constants and the built-in
+        functions.
+    source : str, optional
+        Where the expression comes from, for error messages.
 
+    Returns
+    -------
+    bool array of shape (n,)
+
+    Raises
+    ------
+    PrismSyntaxError
+        For malformed expressions, unknown names and non-Boolean expressions, with
+        a position.
+
+    Examples
+    --------
     >>> from pmc_kit.explicit import GridWorld
+    >>> from pmc_kit.prism import label_mask
     >>> m = GridWorld.paper().build()
     >>> int(label_mask(m, 'x=y & !"C"').sum())
     5

@@ -438,11 +438,53 @@ def _run(parser: Lark, text: str, source):
 
 
 def parse_prism(text: str, *, source: str | None = None) -> A.Program:
-    """Parse a PRISM model (``dtmc`` / ``mdp``; no keyword means ``mdp``).
+    """Parse a PRISM model (``dtmc`` or ``mdp``; no keyword means ``mdp``).
 
-    Raises :class:`PrismSyntaxError` with line, column and a caret on malformed
-    input.  Only syntax is checked here; names, types and ranges are checked by
-    :func:`pmc_kit.prism.build_model`.
+    Only the syntax is checked here; names, types and ranges are checked when the
+    model is built (:func:`build_model`).
+
+    Parameters
+    ----------
+    text : str
+        The model's text.
+    source : str, optional
+        A file name for error messages.
+
+    Returns
+    -------
+    Program
+        The syntax tree.
+
+    Raises
+    ------
+    PrismSyntaxError
+        With line, column and a caret on malformed input.
+
+    See Also
+    --------
+    load_prism : read, parse and build a file in one call.
+
+    Examples
+    --------
+    >>> from pmc_kit.prism import parse_prism
+    >>> text = '''
+    ... dtmc
+    ... const int N;
+    ... module walk
+    ...   x : [0..N] init 0;
+    ...   [] x<N -> 0.5:(x'=x+1) + 0.5:(x'=0);
+    ...   [] x=N -> true;
+    ... endmodule
+    ... label "top" = x=N;
+    ... rewards "steps" true : 1; endrewards
+    ... '''
+    >>> prog = parse_prism(text)
+    >>> prog.model_type, prog.undefined_constants, [m.name for m in prog.modules]
+    ('dtmc', ('N',), ['walk'])
+    >>> parse_prism("dtmc module m x : [0..1] init 0; [] x=0 -> (x'=1) endmodule")
+    Traceback (most recent call last):
+    ...
+    pmc_kit.errors.PrismSyntaxError: line 1, column ...
     """
     text = text.replace("\r\n", "\n").replace("\r", "\n")
     tree = _run(_parser(), text, source)
@@ -478,7 +520,31 @@ def parse_prism(text: str, *, source: str | None = None) -> A.Program:
 
 
 def parse_expression(text: str, *, source: str | None = None) -> A.Expr:
-    """Parse a single PRISM expression such as ``x=2 & y>1``."""
+    """Parse a single PRISM expression such as ``x=2 & y>1``.
+
+    Parameters
+    ----------
+    text : str
+    source : str, optional
+        A file name for error messages.
+
+    Returns
+    -------
+    Expr
+        The expression's syntax tree (:mod:`pmc_kit.prism.ast`).
+
+    Raises
+    ------
+    PrismSyntaxError
+        On malformed input.
+
+    Examples
+    --------
+    >>> from pmc_kit.prism import parse_expression
+    >>> e = parse_expression("x=2 & y>1")
+    >>> type(e).__name__, e.op
+    ('Binary', '&')
+    """
     text = text.replace("\r\n", "\n")
     return _run(_expr_parser(), text, source)
 

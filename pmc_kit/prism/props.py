@@ -273,12 +273,42 @@ def specs_from_raw(items: list, text: str, *, source: str | None = None,
 
 def parse_properties(text: str, *, source: str | None = None, program: A.Program | None = None,
                      constants=None) -> list[PropertySpec]:
-    """Parse PRISM/Storm properties (one, or a whole properties file) into
-    :class:`PropertySpec` objects.
+    r"""Parse PRISM/Storm properties: one, or a whole properties file.
 
-    ``program`` (the parsed model) and ``constants`` (values for undefined
-    constants, as for :func:`~pmc_kit.prism.build_model`) are needed only when a
-    probability or time bound uses the model's constants.
+    Parameters
+    ----------
+    text : str
+        Properties, separated by newlines or ``;``, with the file's ``const``,
+        ``formula`` and ``label`` definitions and ``//`` comments.
+    source : str, optional
+        A file name for error messages.
+    program : Program, optional
+        The parsed model; needed only when a probability or step bound uses the
+        model's constants.
+    constants : mapping or str, optional
+        Values of undefined constants, as for :func:`build_model`.
+
+    Returns
+    -------
+    list of PropertySpec
+
+    Raises
+    ------
+    PrismSyntaxError
+        For malformed properties.
+    UnsupportedPropertyError
+        For well-formed properties that pmc_kit does not check (rewards, steady
+        state, filters, nested ``P``), with the position of the offending part.
+
+    Examples
+    --------
+    >>> from pmc_kit.prism import parse_properties
+    >>> specs = parse_properties('label "low" = x<5;\n'
+    ...                          '"reach": Pmax=? [ "low" U "T" ]\nP>=0.9 [ F<=20 "A" ]')
+    >>> [(s.name, s.kind, s.bound) for s in specs]
+    [('reach', 'Pmax', None), (None, 'P', ('>=', 0.9))]
+    >>> str(specs[0].path), specs[1].bounded.hi
+    ('low U T', 20)
     """
     text = text.replace("\r\n", "\n").replace("\r", "\n")
     items = parse_properties_raw(text, source=source, program=program)
@@ -287,7 +317,29 @@ def parse_properties(text: str, *, source: str | None = None, program: A.Program
 
 def parse_property(text: str, *, source: str | None = None, program: A.Program | None = None,
                    constants=None) -> PropertySpec:
-    """Parse exactly one property (``Pmax=? [ F "goal" ]``); see :func:`parse_properties`."""
+    """Parse exactly one property, such as ``Pmax=? [ F "goal" ]``.
+
+    Parameters
+    ----------
+    text, source, program, constants
+        As for :func:`parse_properties`.
+
+    Returns
+    -------
+    PropertySpec
+
+    Raises
+    ------
+    PrismSyntaxError
+        If the text is not exactly one property.
+
+    Examples
+    --------
+    >>> from pmc_kit.prism import parse_property
+    >>> spec = parse_property('Pmin=? [ G !"crash" ]')
+    >>> spec.kind, spec.maximize, str(spec.path)
+    ('Pmin', False, 'G !crash')
+    """
     specs = parse_properties(text, source=source, program=program, constants=constants)
     if len(specs) != 1:
         t = text.replace("\r\n", "\n")
@@ -307,10 +359,23 @@ _PROP_START = re.compile(
 
 
 def is_property(text: str) -> bool:
-    """Whether ``text`` looks like a PRISM property (``P=? [...]``, ``Pmax=? [...]``,
-    ``P>=0.9 [...]``, ``"name": ...``; also the unsupported ``R``/``S``/``filter``
-    forms, so that they get a clear error) rather than an LTL formula.
+    """Whether a text looks like a PRISM property rather than an LTL formula.
 
+    PRISM properties are ``P=? [...]``, ``Pmax=? [...]``, ``P>=0.9 [...]`` and
+    ``"name": ...``; the unsupported ``R``/``S``/``filter`` forms count too, so
+    that they get a clear error.
+
+    Parameters
+    ----------
+    text : str
+
+    Returns
+    -------
+    bool
+
+    Examples
+    --------
+    >>> from pmc_kit.prism import is_property
     >>> is_property('Pmax=? [F "goal"]'), is_property('F goal & G !crash')
     (True, False)
     """

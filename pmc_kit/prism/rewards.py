@@ -26,10 +26,15 @@ __all__ = ["Rewards", "build_rewards"]
 class Rewards:
     """A reward structure evaluated on a built model.
 
-    ``state[s]`` sums the state-reward items whose guard holds in ``s``;
-    ``choice[a]`` sums the transition-reward items ``[act] guard : value``
-    whose action is that of choice ``a`` (``[]`` matches unlabelled choices)
-    and whose guard holds in the choice's state.
+    Attributes
+    ----------
+    name : str
+    state : float array, shape (n,)
+        ``state[s]`` sums the state-reward items whose guard holds in ``s``.
+    choice : float array, shape (c,)
+        ``choice[a]`` sums the transition-reward items ``[act] guard : value`` whose
+        action is that of choice ``a`` (``[]`` matches unlabelled choices) and whose
+        guard holds in the choice's state.
     """
 
     name: str
@@ -39,11 +44,48 @@ class Rewards:
 
 def build_rewards(program: A.Program, model: SparseMDP,
                   constants: Mapping[str, object] | None = None) -> dict[str, Rewards]:
-    """Evaluate the reward structures of ``program`` on ``model`` (built from it).
+    """Evaluate the reward structures of a program on a model built from it.
 
-    Unnamed structures are called ``""`` (the first) and ``"#2"``, ``"#3"``, ...
-    For a DTMC whose state had several enabled commands (merged uniformly)
-    the choice is unlabelled, so only ``[]`` transition rewards apply to it.
+    For a DTMC whose state had several enabled commands (merged uniformly) the
+    choice is unlabelled, so only ``[]`` transition rewards apply to it.
+
+    Parameters
+    ----------
+    program : Program
+    model : SparseMDP
+        Built from ``program`` (with the same constants).
+    constants : mapping or str, optional
+        As for :func:`build_model`.
+
+    Returns
+    -------
+    dict
+        Name -> :class:`Rewards`; unnamed structures are called ``""`` (the first)
+        and ``"#2"``, ``"#3"``, ...
+
+    Raises
+    ------
+    ModelError
+        If the model was not built from this program.
+
+    Examples
+    --------
+    >>> from pmc_kit.prism import build_model, build_rewards, parse_prism
+    >>> text = '''
+    ... dtmc
+    ... const int N;
+    ... module walk
+    ...   x : [0..N] init 0;
+    ...   [] x<N -> 0.5:(x'=x+1) + 0.5:(x'=0);
+    ...   [] x=N -> true;
+    ... endmodule
+    ... label "top" = x=N;
+    ... rewards "steps" true : 1; endrewards
+    ... '''
+    >>> prog = parse_prism(text)
+    >>> rewards = build_rewards(prog, build_model(prog, "N=2"), "N=2")
+    >>> rewards["steps"].state.tolist()
+    [1.0, 1.0, 1.0]
     """
     table = VariableTable(program, constants)
     if model.variables != tuple(v.name for v in table.variables) or model.valuations is None:
