@@ -48,13 +48,28 @@ __all__ = ["nnf", "simplify", "is_eventual", "is_universal", "is_suspendable",
 
 # -- negation normal form --------------------------------------------------------
 def nnf(f: Formula) -> Formula:
-    """Negation normal form: negations only on propositions; no ``->``, ``<->``, ``xor``.
+    """The negation normal form of a formula.
+
+    Negations are pushed down to the propositions (through the dualities
+    ``!X f = X !f``, ``!(a U b) = !a R !b``, ``!(a W b) = !a M !b``, ...), and
+    ``->``, ``<->`` and ``xor`` are expanded.
+
+    Parameters
+    ----------
+    f : Formula
+
+    Returns
+    -------
+    Formula
+        Equivalent to ``f``, with negations only on propositions.
 
     Examples
     --------
-    >>> from pmc_kit.ltl import parse_ltl
+    >>> from pmc_kit.ltl import nnf, parse_ltl
     >>> str(nnf(parse_ltl("!(a U G b)")))
     '!a R F !b'
+    >>> str(nnf(parse_ltl("!(a -> X b)")))
+    'a & X !b'
     """
     return _nnf(f, False)
 
@@ -109,7 +124,23 @@ def _nnf(f: Formula, neg: bool) -> Formula:
 # -- syntactic classes -------------------------------------------------------------
 @lru_cache(maxsize=65536)
 def is_eventual(f: Formula) -> bool:
-    """Syntactically eventual: ``F f`` is equivalent to ``f`` (Etessami & Holzmann)."""
+    """Whether a formula is syntactically eventual: ``F f`` is equivalent to ``f`` (Etessami & Holzmann).
+
+    Parameters
+    ----------
+    f : Formula
+
+    Returns
+    -------
+    bool
+
+    Examples
+    --------
+    >>> from pmc_kit.ltl import parse_ltl
+    >>> from pmc_kit.ltl.rewrite import is_eventual
+    >>> is_eventual(parse_ltl("F a")), is_eventual(parse_ltl("a"))
+    (True, False)
+    """
     op, c = f.op, f.children
     if op == "tt" or op == "ff" or op == "F":
         return True
@@ -130,7 +161,23 @@ def is_eventual(f: Formula) -> bool:
 
 @lru_cache(maxsize=65536)
 def is_universal(f: Formula) -> bool:
-    """Syntactically universal: ``G f`` is equivalent to ``f``."""
+    """Whether a formula is syntactically universal: ``G f`` is equivalent to ``f``.
+
+    Parameters
+    ----------
+    f : Formula
+
+    Returns
+    -------
+    bool
+
+    Examples
+    --------
+    >>> from pmc_kit.ltl import parse_ltl
+    >>> from pmc_kit.ltl.rewrite import is_universal
+    >>> is_universal(parse_ltl("G a")), is_universal(parse_ltl("F a"))
+    (True, False)
+    """
     op, c = f.op, f.children
     if op == "tt" or op == "ff" or op == "G":
         return True
@@ -148,13 +195,45 @@ def is_universal(f: Formula) -> bool:
 
 
 def is_suspendable(f: Formula) -> bool:
-    """Both eventual and universal (``X f = F f = G f = f``), e.g. ``G F a``."""
+    """Whether a formula is both eventual and universal (``X f = F f = G f = f``).
+
+    Parameters
+    ----------
+    f : Formula
+
+    Returns
+    -------
+    bool
+
+    Examples
+    --------
+    >>> from pmc_kit.ltl import parse_ltl
+    >>> from pmc_kit.ltl.rewrite import is_suspendable
+    >>> is_suspendable(parse_ltl("G F a")), is_suspendable(parse_ltl("G a"))
+    (True, False)
+    """
     return is_eventual(f) and is_universal(f)
 
 
 @lru_cache(maxsize=65536)
 def is_syntactic_safety(f: Formula) -> bool:
-    """In the syntactic safety fragment (in NNF: only ``X G R W`` as temporal operators)."""
+    """Whether a formula is in the syntactic safety fragment (in NNF: only ``X G R W``).
+
+    Parameters
+    ----------
+    f : Formula
+
+    Returns
+    -------
+    bool
+
+    Examples
+    --------
+    >>> from pmc_kit.ltl import parse_ltl
+    >>> from pmc_kit.ltl.rewrite import is_syntactic_safety
+    >>> is_syntactic_safety(parse_ltl("G(a -> X b)")), is_syntactic_safety(parse_ltl("F a"))
+    (True, False)
+    """
     op, c = f.op, f.children
     if op in ("tt", "ff", "ap"):
         return True
@@ -171,7 +250,23 @@ def is_syntactic_safety(f: Formula) -> bool:
 
 @lru_cache(maxsize=65536)
 def is_syntactic_guarantee(f: Formula) -> bool:
-    """In the syntactic guarantee fragment (in NNF: only ``X F U M``)."""
+    """Whether a formula is in the syntactic guarantee fragment (in NNF: only ``X F U M``).
+
+    Parameters
+    ----------
+    f : Formula
+
+    Returns
+    -------
+    bool
+
+    Examples
+    --------
+    >>> from pmc_kit.ltl import parse_ltl
+    >>> from pmc_kit.ltl.rewrite import is_syntactic_guarantee
+    >>> is_syntactic_guarantee(parse_ltl("a U b")), is_syntactic_guarantee(parse_ltl("G a"))
+    (True, False)
+    """
     op, c = f.op, f.children
     if op in ("tt", "ff", "ap"):
         return True
@@ -188,15 +283,28 @@ def is_syntactic_guarantee(f: Formula) -> bool:
 
 # -- simplification ------------------------------------------------------------------
 def simplify(f: Formula) -> Formula:
-    """Language-preserving syntactic simplification (see the module docstring).
+    """Simplify a formula by language-preserving syntactic rewrites.
 
-    The result is never larger than ``f``.
+    The cheap reductions of Somenzi & Bloem, Etessami & Holzmann and Babiak et
+    al. (listed in the module docstring), applied bottom-up until nothing changes;
+    each is tested for equivalence with the lasso oracle :func:`holds`.
+
+    Parameters
+    ----------
+    f : Formula
+
+    Returns
+    -------
+    Formula
+        Equivalent to ``f`` and never larger.
 
     Examples
     --------
-    >>> from pmc_kit.ltl import parse_ltl
+    >>> from pmc_kit.ltl import parse_ltl, simplify
     >>> str(simplify(parse_ltl("F G F a & (b U (b U c))")))
     '(b U c) & G F a'
+    >>> str(simplify(parse_ltl("G(a & X G b)")))
+    'G a & X G b'
     """
     g = _simp(f)
     return g if g.size() <= f.size() else f

@@ -111,15 +111,46 @@ def label_mask(model: SparseMDP, expr: str, *, source: str | None = None) -> np.
 def property_labels(spec: PropertySpec, model, program: A.Program | None = None,
                     constants=None, *, extra_labels: Mapping[str, np.ndarray] | None = None
                     ) -> dict[str, np.ndarray]:
-    """``bool[n]`` masks of every proposition of ``spec.path`` on ``model``.
+    """The state masks of every proposition of a property's path formula.
 
     Expression atoms may use the model's variables, the program's formulas and
-    constants (``program``, with ``constants`` for its undefined ones, as given to
-    :func:`~pmc_kit.prism.build_model`) and the properties file's definitions.
-    Label atoms are labels of the properties file, ``extra_labels`` (name ->
-    ``bool[n]``, e.g. the CLI's ``--ap`` definitions) or the model's labels.
-    Raises :class:`PrismSyntaxError` (with the position in the property) for
-    unknown identifiers or labels and for atoms that are not Boolean.
+    constants and the properties file's definitions.  Label atoms are labels of
+    the properties file, ``extra_labels`` or the model's labels.
+
+    Parameters
+    ----------
+    spec : PropertySpec
+        From :func:`parse_property` or :func:`parse_properties`.
+    model : SparseMDP
+        The model the property is checked on (with valuations).
+    program : Program, optional
+        The model's program, for its formulas and constants.
+    constants : mapping or str, optional
+        Values for the program's undefined constants, as given to :func:`build_model`.
+    extra_labels : mapping, optional
+        More labels (name -> ``bool[n]``), e.g. the CLI's ``--ap`` definitions.
+
+    Returns
+    -------
+    dict
+        Proposition name -> ``bool[n]``, to pass as ``labels`` to
+        :func:`pmc_kit.check`.
+
+    Raises
+    ------
+    PrismSyntaxError
+        For unknown identifiers or labels and for atoms that are not Boolean, with
+        the position in the property.
+
+    Examples
+    --------
+    >>> import pmc_kit as pk
+    >>> from pmc_kit.prism import parse_property, property_labels
+    >>> model = pk.load_prism("models/grid10.prism")
+    >>> spec = parse_property('Pmax=? [ !"C" U (x=2 & y=7) ]')
+    >>> masks = property_labels(spec, model)
+    >>> sorted(masks), int(masks["x=2 & y=7"].sum())
+    (['C', 'x=2 & y=7'], 1)
     """
     consts: dict = {}
     formulas: dict = {}
