@@ -578,7 +578,16 @@ class DRA:
 
 
 def rejecting_dra(aps) -> DRA:
-    """The one-state DRA of the empty language over ``aps``.
+    """The one-state DRA of the empty language.
+
+    Parameters
+    ----------
+    aps : sequence of str
+        Its propositions.
+
+    Returns
+    -------
+    DRA
 
     Examples
     --------

@@ -90,7 +90,36 @@ def _marks(t: tuple, out: dict) -> dict:
 
 def safra(aut: NBA, limits: SafraLimits | None = None, *, use_simulation: bool = True,
           compact: bool = False) -> DRA:
-    """Safra's determinisation of a (generalised) Büchi automaton (see the module doc)."""
+    """Safra's determinisation of a (generalised) Büchi automaton (see the module docstring).
+
+    Parameters
+    ----------
+    aut : NBA
+        Degeneralised first if it has several acceptance sets.
+    limits : SafraLimits, optional
+        Size and time limits.
+    use_simulation : bool, default True
+        Use the direct simulation of ``aut`` to prune the Safra trees.
+    compact : bool, default False
+        Use the compact tree representation.
+
+    Returns
+    -------
+    DRA
+
+    Raises
+    ------
+    LimitExceeded
+        If a limit is exceeded.
+
+    Examples
+    --------
+    >>> from pmc_kit.automata import equivalent, translate, translate_nba
+    >>> from pmc_kit.automata.safra import safra
+    >>> dra = safra(translate_nba("F G a | G F b"))
+    >>> equivalent(dra.with_aps(("a", "b")), translate("F G a | G F b"))
+    True
+    """
     limits = limits or SafraLimits()
     b = aut.degeneralize() if aut.num_acc != 1 else aut
     L = 1 << len(b.aps)

@@ -206,11 +206,38 @@ class RewardStructure:
 
 @dataclass(frozen=True, eq=False)
 class Program:
-    """A parsed PRISM model file.
+    """A parsed PRISM model file (from :func:`~pmc_kit.prism.parse_prism`).
 
-    ``model_type`` is ``"dtmc"``, ``"mdp"`` or ``"ctmc"`` (``"mdp"`` when the
-    file has no keyword, as in PRISM).  ``text`` and ``source`` are kept for
-    error messages of later phases.
+    ``text`` and ``source`` are kept for the error messages of later phases.
+
+    Attributes
+    ----------
+    model_type : str
+        ``"dtmc"``, ``"mdp"`` or ``"ctmc"`` (``"mdp"`` when the file has no
+        keyword, as in PRISM).
+    constants, formulas, labels : tuple
+        The ``const``, ``formula`` and ``label`` declarations, in file order.
+    globals : tuple of VarDecl
+        The global variables.
+    modules : tuple of Module or RenamedModule
+    init : Expr or None
+        The ``init ... endinit`` expression.
+    rewards : tuple of RewardStructure
+    system : tuple of str or None
+        The ``system ... endsystem`` module names.
+    text : str
+        The source text.
+    source : str or None
+        The file name.
+
+    Examples
+    --------
+    >>> from pmc_kit.prism import parse_prism
+    >>> prog = parse_prism(open("models/die.prism").read(), source="models/die.prism")
+    >>> prog.model_type, [v.name for v in prog.modules[0].variables]
+    ('dtmc', ['s', 'd'])
+    >>> [label.name for label in prog.labels][:3], prog.undefined_constants
+    (['one', 'six', 'done'], ())
     """
 
     model_type: str

@@ -94,6 +94,16 @@ class PropertySpec:
         Constants (name -> (type, value)), formulas and labels (name -> expression)
         of the properties file, plus the program's constants when the program was
         given to the parser.
+
+    Examples
+    --------
+    >>> from pmc_kit.prism import parse_property
+    >>> spec = parse_property('P>=0.95 [ !"C" U<=30 (x=8 & y=8) ]')
+    >>> spec.kind, spec.bound, spec.path is None
+    ('P', ('>=', 0.95), True)
+    >>> b = spec.bounded
+    >>> b.op, b.lo, b.hi, str(b.left), str(b.right)
+    ('U', 0, 30, '!C', '"x=8 & y=8"')
     """
 
     kind: str
