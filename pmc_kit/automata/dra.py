@@ -241,7 +241,7 @@ class DRA:
         return out
 
     def infinity_set(self, prefix: Sequence, loop: Sequence) -> set[int]:
-        """The states visited infinitely often on ``prefix loop^omega`` (``loop`` repeated forever)."""
+        """The states visited infinitely often on ``prefix loop^omega`` (``loop`` forever)."""
         if len(loop) == 0:
             raise ValueError("the loop of a lasso word must not be empty")
         loopl = [self.letter(x) for x in loop]
@@ -263,7 +263,7 @@ class DRA:
         return out
 
     def accepts(self, prefix: Sequence, loop: Sequence) -> bool:
-        """Whether the automaton accepts the lasso word ``prefix loop^omega`` (``loop`` repeated forever).
+        """Whether the automaton accepts the lasso word ``prefix loop^omega`` (``loop`` forever).
 
         Parameters
         ----------

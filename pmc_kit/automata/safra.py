@@ -90,7 +90,9 @@ def _marks(t: tuple, out: dict) -> dict:
 
 def safra(aut: NBA, limits: SafraLimits | None = None, *, use_simulation: bool = True,
           compact: bool = False) -> DRA:
-    """Safra's determinisation of a (generalised) Büchi automaton (see the module docstring).
+    """Safra's determinisation of a (generalised) Büchi automaton.
+
+    The construction and its deviations are described in :mod:`pmc_kit.automata.safra`.
 
     Parameters
     ----------

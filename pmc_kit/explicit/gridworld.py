@@ -121,7 +121,7 @@ class GridWorld:
 
     A description of the world; :meth:`build` makes the explicit
     :class:`~pmc_kit.explicit.SparseMDP` (vectorised), :meth:`to_prism` the same
-    world as a PRISM model.  See the module docstring for the noise models.
+    world as a PRISM model.  See :func:`noise_table` for the noise models.
 
     Parameters
     ----------

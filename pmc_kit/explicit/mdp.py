@@ -49,7 +49,7 @@ class SparseMDP:
 
     The choices of state ``s`` are ``range(row_group_start[s], row_group_start[s+1])``
     and the entries of choice ``a`` are ``range(row_start[a], row_start[a+1])``, with
-    successors ``col`` and probabilities ``prob`` (see the module docstring).  Most
+    successors ``col`` and probabilities ``prob`` (see :mod:`pmc_kit.explicit.mdp`).  Most
     models come from :func:`~pmc_kit.prism.load_prism`,
     :class:`~pmc_kit.explicit.GridWorld` or :meth:`from_dict`; the constructor takes
     the arrays themselves (copied, converted and validated).

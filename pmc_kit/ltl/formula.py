@@ -393,7 +393,8 @@ def Xor(a: Formula, b: Formula) -> Formula:
 def Implies(a: Formula, b: Formula) -> Formula:
     """Implication ``a -> b``.
 
-    ``true -> b`` is ``b``; ``false -> b``, ``a -> true`` and ``a -> a`` are ``true``; ``a -> false`` is ``!a``.
+    ``true -> b`` is ``b``; ``false -> b``, ``a -> true`` and ``a -> a`` are ``true``;
+    ``a -> false`` is ``!a``.
 
     Parameters
     ----------
@@ -532,7 +533,8 @@ def G(f: Formula) -> Formula:
 def U(a: Formula, b: Formula) -> Formula:
     """Strong until: ``a U b`` holds if ``b`` holds eventually and ``a`` until then.
 
-    ``true U b`` is ``F b``; ``a U b`` is ``b`` when ``b`` is a constant, ``a`` is ``false`` or ``a`` is ``b``.
+    ``true U b`` is ``F b``; ``a U b`` is ``b`` when ``b`` is a constant, ``a`` is ``false``
+    or ``a`` is ``b``.
 
     Parameters
     ----------

@@ -124,7 +124,9 @@ def _nnf(f: Formula, neg: bool) -> Formula:
 # -- syntactic classes -------------------------------------------------------------
 @lru_cache(maxsize=65536)
 def is_eventual(f: Formula) -> bool:
-    """Whether a formula is syntactically eventual: ``F f`` is equivalent to ``f`` (Etessami & Holzmann).
+    """Whether a formula is syntactically eventual: ``F f`` is equivalent to ``f``.
+
+    The fragment of Etessami & Holzmann.
 
     Parameters
     ----------

@@ -476,7 +476,8 @@ def resolve_constants(program: A.Program, given: Mapping[str, object] | None = N
     --------
     >>> from pmc_kit.prism import parse_prism, resolve_constants
     >>> prog = parse_prism("dtmc const int N; const double p = 1/N; "
-    ...                    "module m x : [0..N] init 0; [] true -> p:(x'=0) + (1-p):(x'=N); endmodule")
+    ...                    "module m x : [0..N] init 0; "
+    ...                    "[] true -> p:(x'=0) + (1-p):(x'=N); endmodule")
     >>> resolve_constants(prog, "N=4")
     {'N': ('int', 4), 'p': ('double', 0.25)}
     """
