@@ -136,11 +136,8 @@ class DRA:
 
     Examples
     --------
-    The automaton of ``G F a`` over one proposition: state 1 is visited exactly
-    when ``a`` has just been read.
-
     >>> from pmc_kit.automata import DRA
-    >>> gfa = DRA(["a"], [[0, 1], [0, 1]], 0, fin=[[False, False]], inf=[[False, True]])
+    >>> gfa = DRA(["a"], [[0, 1], [0, 1]], 0, fin=[[False, False]], inf=[[False, True]])  # G F a
     >>> gfa.run([{"a"}, set(), "a"])
     [0, 1, 0, 1]
     >>> gfa.accepts(prefix=[], loop=[{"a"}, set()]), gfa.accepts(prefix=["a"], loop=[set()])

@@ -45,12 +45,10 @@ _uid = itertools.count()
 class Formula:
     """An immutable, hash-consed LTL formula.
 
-    Build formulas with the constructors (:func:`Ap`, :func:`Not`, :func:`And`, ...,
-    :func:`F`, :func:`G`, :func:`U`) or with :func:`~pmc_kit.ltl.parse_ltl`, never
-    with ``Formula()``.  The constructors normalise (n-ary ``&``/``|`` flattened and
-    sorted by a structural order, constants folded, ``!!f`` is ``f``, ``F F f`` is
-    ``F f``) and intern every node, so equal formulas are the same object and
-    ``==`` is ``is``.  ``str(f)`` prints Spot's syntax, which parses back to ``f``.
+    Build formulas with the constructors (:func:`Ap`, :func:`Not`, :func:`And`, ...) or
+    :func:`~pmc_kit.ltl.parse_ltl`, never ``Formula()``.  The constructors normalise
+    (flattening, sorting, constant folding) and intern every node, so equal formulas are
+    the same object.  ``str(f)`` prints Spot's syntax, which parses back to ``f``.
 
     Attributes
     ----------
@@ -63,12 +61,9 @@ class Formula:
 
     Examples
     --------
-    >>> from pmc_kit.ltl import Ap, And, F, Not, parse_ltl
-    >>> a, b = Ap("a"), Ap("b")
-    >>> And(b, a) is And(a, b) is parse_ltl("a & b")
+    >>> from pmc_kit.ltl import Ap, And, parse_ltl
+    >>> And(Ap("b"), Ap("a")) is And(Ap("a"), Ap("b")) is parse_ltl("a & b")
     True
-    >>> Not(Not(a)) is a, F(F(a)) is F(a)
-    (True, True)
     >>> f = parse_ltl("G(request -> F grant)")
     >>> str(f), f.op, f.aps(), f.size()
     ('G(request -> F grant)', 'G', ('grant', 'request'), 5)
@@ -217,18 +212,12 @@ FALSE: Formula = _make("ff")
 
 
 def Ap(name: str) -> Formula:
-    """The atomic proposition ``name``.
+    """The atomic proposition ``name`` (names that are not identifiers print quoted).
 
     Parameters
     ----------
     name : str
-        Any non-empty string; names that are not identifiers print quoted
-        (``"at door"``).
-
-    Returns
-    -------
-    Formula
-        The same object for the same name.
+        Any non-empty string.
 
     Raises
     ------
@@ -247,22 +236,14 @@ def Ap(name: str) -> Formula:
 
 
 def Not(f: Formula) -> Formula:
-    """Negation ``!f``.
-
-    Constants fold (``!true`` is ``false``) and double negations cancel (``!!f`` is ``f``).
+    """Negation ``!f``; ``!true`` is ``false`` and ``!!f`` is ``f``.
 
     Parameters
     ----------
     f : Formula
-        The operand.
-
-    Returns
-    -------
-    Formula
 
     Examples
     --------
-    >>> from pmc_kit.ltl import Ap, Not
     >>> str(Not(Ap("a"))), Not(Not(Ap("a"))) is Ap("a")
     ('!a', True)
     """
@@ -307,74 +288,46 @@ def _sort_key(f: Formula) -> tuple:
 def And(*fs: Formula) -> Formula:
     """Conjunction of any number of formulas.
 
-    Nested conjunctions are flattened, duplicates dropped and the operands sorted by
-    the structural order; ``true`` operands vanish, a ``false`` operand or a pair
+    Flattened, sorted, duplicates dropped; ``true`` operands vanish, ``false`` or a pair
     ``f``, ``!f`` gives ``false``, and no operand gives ``true``.
 
     Parameters
     ----------
     *fs : Formula
-        The operands.
-
-    Returns
-    -------
-    Formula
 
     Examples
     --------
-    >>> from pmc_kit.ltl import TRUE, And, Ap, Not
-    >>> a, b = Ap("a"), Ap("b")
-    >>> str(And(b, And(a, TRUE), a)), And(a, Not(a)), And()
-    ('a & b', parse_ltl('false'), parse_ltl('true'))
+    >>> str(And(Ap("b"), And(Ap("a"), TRUE), Ap("a"))), And(Ap("a"), Not(Ap("a")))
+    ('a & b', parse_ltl('false'))
     """
     return _nary("&", TRUE, FALSE, fs)
 
 
 def Or(*fs: Formula) -> Formula:
-    """Disjunction of any number of formulas.
-
-    The dual of :func:`And`: flattened, sorted, duplicates dropped; ``false``
-    operands vanish, a ``true`` operand or a pair ``f``, ``!f`` gives ``true``, and
-    no operand gives ``false``.
+    """Disjunction of any number of formulas (the dual of :func:`And`).
 
     Parameters
     ----------
     *fs : Formula
-        The operands.
-
-    Returns
-    -------
-    Formula
 
     Examples
     --------
-    >>> from pmc_kit.ltl import Ap, Not, Or
-    >>> a, b = Ap("a"), Ap("b")
-    >>> str(Or(b, a)), Or(a, Not(a))
-    ('a | b', parse_ltl('true'))
+    >>> str(Or(Ap("b"), Ap("a"))), Or(Ap("a"), Not(Ap("a"))), Or()
+    ('a | b', parse_ltl('true'), parse_ltl('false'))
     """
     return _nary("|", FALSE, TRUE, fs)
 
 
 def Xor(a: Formula, b: Formula) -> Formula:
-    """Exclusive or ``a xor b``.
-
-    Commutative (the operands are sorted); ``f xor f`` is ``false``, ``f xor false`` is ``f``.
+    """Exclusive or ``a xor b`` (operands sorted); ``f xor f`` is ``false``.
 
     Parameters
     ----------
     a, b : Formula
-        The left and right operands.
-
-    Returns
-    -------
-    Formula
 
     Examples
     --------
-    >>> from pmc_kit.ltl import Ap, Xor
-    >>> a, b = Ap("a"), Ap("b")
-    >>> str(Xor(b, a)), Xor(a, a)
+    >>> str(Xor(Ap("b"), Ap("a"))), Xor(Ap("a"), Ap("a"))
     ('a xor b', parse_ltl('false'))
     """
     if a is b:
@@ -391,26 +344,16 @@ def Xor(a: Formula, b: Formula) -> Formula:
 
 
 def Implies(a: Formula, b: Formula) -> Formula:
-    """Implication ``a -> b``.
-
-    ``true -> b`` is ``b``; ``false -> b``, ``a -> true`` and ``a -> a`` are ``true``;
-    ``a -> false`` is ``!a``.
+    """Implication ``a -> b``; ``true -> b`` is ``b``, ``a -> a`` is ``true``.
 
     Parameters
     ----------
     a, b : Formula
-        The left and right operands.
-
-    Returns
-    -------
-    Formula
 
     Examples
     --------
-    >>> from pmc_kit.ltl import Ap, Implies
-    >>> a, b = Ap("a"), Ap("b")
-    >>> str(Implies(a, b)), str(Implies(a, Implies(b, a)))
-    ('a -> b', 'a -> (b -> a)')
+    >>> str(Implies(Ap("a"), Ap("b"))), Implies(Ap("a"), Ap("a"))
+    ('a -> b', parse_ltl('true'))
     """
     if a is TRUE:
         return b
@@ -422,24 +365,15 @@ def Implies(a: Formula, b: Formula) -> Formula:
 
 
 def Equiv(a: Formula, b: Formula) -> Formula:
-    """Equivalence ``a <-> b``.
-
-    Commutative (the operands are sorted); ``f <-> f`` is ``true``, ``f <-> true`` is ``f``.
+    """Equivalence ``a <-> b`` (operands sorted); ``f <-> f`` is ``true``.
 
     Parameters
     ----------
     a, b : Formula
-        The left and right operands.
-
-    Returns
-    -------
-    Formula
 
     Examples
     --------
-    >>> from pmc_kit.ltl import Ap, Equiv
-    >>> a, b = Ap("a"), Ap("b")
-    >>> str(Equiv(b, a)), Equiv(a, a)
+    >>> str(Equiv(Ap("b"), Ap("a"))), Equiv(Ap("a"), Ap("a"))
     ('a <-> b', parse_ltl('true'))
     """
     if a is b:
@@ -456,22 +390,14 @@ def Equiv(a: Formula, b: Formula) -> Formula:
 
 
 def X(f: Formula) -> Formula:
-    """Next: ``X f`` holds if ``f`` holds from the next position on.
-
-    ``X true`` is ``true`` and ``X false`` is ``false``.
+    """Next: ``f`` holds from the next position on; ``X true`` is ``true``.
 
     Parameters
     ----------
     f : Formula
-        The operand.
-
-    Returns
-    -------
-    Formula
 
     Examples
     --------
-    >>> from pmc_kit.ltl import Ap, X
     >>> str(X(X(Ap("a"))))
     'X X a'
     """
@@ -481,22 +407,14 @@ def X(f: Formula) -> Formula:
 
 
 def F(f: Formula) -> Formula:
-    """Eventually: ``F f`` holds if ``f`` holds at some position.
-
-    ``F F f`` is ``F f``; constants are kept.
+    """Eventually: ``f`` holds at some position; ``F F f`` is ``F f``.
 
     Parameters
     ----------
     f : Formula
-        The operand.
-
-    Returns
-    -------
-    Formula
 
     Examples
     --------
-    >>> from pmc_kit.ltl import Ap, F
     >>> str(F(Ap("a"))), F(F(Ap("a"))) is F(Ap("a"))
     ('F a', True)
     """
@@ -506,22 +424,14 @@ def F(f: Formula) -> Formula:
 
 
 def G(f: Formula) -> Formula:
-    """Always: ``G f`` holds if ``f`` holds at every position.
-
-    ``G G f`` is ``G f``; constants are kept.
+    """Always: ``f`` holds at every position; ``G G f`` is ``G f``.
 
     Parameters
     ----------
     f : Formula
-        The operand.
-
-    Returns
-    -------
-    Formula
 
     Examples
     --------
-    >>> from pmc_kit.ltl import Ap, G
     >>> str(G(Ap("a"))), G(G(Ap("a"))) is G(Ap("a"))
     ('G a', True)
     """
@@ -531,25 +441,15 @@ def G(f: Formula) -> Formula:
 
 
 def U(a: Formula, b: Formula) -> Formula:
-    """Strong until: ``a U b`` holds if ``b`` holds eventually and ``a`` until then.
-
-    ``true U b`` is ``F b``; ``a U b`` is ``b`` when ``b`` is a constant, ``a`` is ``false``
-    or ``a`` is ``b``.
+    """Strong until: ``b`` holds eventually and ``a`` until then; ``true U b`` is ``F b``.
 
     Parameters
     ----------
     a, b : Formula
-        The left and right operands.
-
-    Returns
-    -------
-    Formula
 
     Examples
     --------
-    >>> from pmc_kit.ltl import FALSE, TRUE, Ap, U
-    >>> a, b = Ap("a"), Ap("b")
-    >>> str(U(a, b)), str(U(TRUE, b))
+    >>> str(U(Ap("a"), Ap("b"))), str(U(TRUE, Ap("b")))
     ('a U b', 'F b')
     """
     if b is TRUE or b is FALSE or a is FALSE or a is b:
@@ -560,24 +460,15 @@ def U(a: Formula, b: Formula) -> Formula:
 
 
 def R(a: Formula, b: Formula) -> Formula:
-    """Release: ``a R b`` holds if ``b`` holds up to and including the first ``a``, or forever.
-
-    The dual of :func:`U` (``a R b`` is ``!(!a U !b)``); ``false R b`` is ``G b``.
+    """Release ``a R b = !(!a U !b)``: ``b`` holds until and with the first ``a``, or forever.
 
     Parameters
     ----------
     a, b : Formula
-        The left and right operands.
-
-    Returns
-    -------
-    Formula
 
     Examples
     --------
-    >>> from pmc_kit.ltl import FALSE, TRUE, Ap, R
-    >>> a, b = Ap("a"), Ap("b")
-    >>> str(R(a, b)), str(R(FALSE, b))
+    >>> str(R(Ap("a"), Ap("b"))), str(R(FALSE, Ap("b")))
     ('a R b', 'G b')
     """
     if b is TRUE or b is FALSE or a is TRUE or a is b:
@@ -588,24 +479,15 @@ def R(a: Formula, b: Formula) -> Formula:
 
 
 def W(a: Formula, b: Formula) -> Formula:
-    """Weak until: ``a W b`` is ``(a U b) | G a``.
-
-    ``a W true`` and ``true W b`` are ``true``; ``false W b`` is ``b``.
+    """Weak until ``a W b = (a U b) | G a``.
 
     Parameters
     ----------
     a, b : Formula
-        The left and right operands.
-
-    Returns
-    -------
-    Formula
 
     Examples
     --------
-    >>> from pmc_kit.ltl import FALSE, TRUE, Ap, W
-    >>> a, b = Ap("a"), Ap("b")
-    >>> str(W(a, b)), W(TRUE, b)
+    >>> str(W(Ap("a"), Ap("b"))), W(TRUE, Ap("b"))
     ('a W b', parse_ltl('true'))
     """
     if b is TRUE or a is TRUE:
@@ -618,24 +500,15 @@ def W(a: Formula, b: Formula) -> Formula:
 
 
 def M(a: Formula, b: Formula) -> Formula:
-    """Strong release: ``a M b`` is ``b U (a & b)``.
-
-    ``a M false`` and ``false M b`` are ``false``; ``true M b`` is ``b``.
+    """Strong release ``a M b = b U (a & b)``.
 
     Parameters
     ----------
     a, b : Formula
-        The left and right operands.
-
-    Returns
-    -------
-    Formula
 
     Examples
     --------
-    >>> from pmc_kit.ltl import FALSE, TRUE, Ap, M
-    >>> a, b = Ap("a"), Ap("b")
-    >>> str(M(a, b)), M(TRUE, b) is b
+    >>> str(M(Ap("a"), Ap("b"))), M(TRUE, Ap("b")) is Ap("b")
     ('a M b', True)
     """
     if b is FALSE or a is FALSE:
@@ -687,16 +560,12 @@ def spot_ap(name: str) -> str:
 def to_spot(f: Formula) -> str:
     """Print a formula in Spot's syntax, with minimal but unambiguous parentheses.
 
-    ``str(f)`` is the same; the text parses back to ``f`` with
-    :func:`~pmc_kit.ltl.parse_ltl` and is read by Spot, Owl and Storm.
+    ``str(f)`` is the same; the text parses back to ``f`` and is read by Spot, Owl
+    and Storm.
 
     Parameters
     ----------
     f : Formula
-
-    Returns
-    -------
-    str
 
     Examples
     --------

@@ -57,26 +57,14 @@ MAX_VALUES = 100_000
 
 def parse_constants(spec: str | Mapping[str, object] | None, *, option: str = "--const"
                     ) -> dict[str, object]:
-    """Split the ``--const`` text into names and values.
-
-    Values stay text (ranges too: ``"N=2:6"`` gives ``{"N": "2:6"}``); they get
-    their types from the declarations.
+    """Split the ``--const`` text ``"N=10,p=0.3"`` into names and values (text, ranges too).
 
     Parameters
     ----------
     spec : str, mapping or None
-        ``"N=10,p=0.3"``; a mapping is copied, None gives ``{}``.
+        A mapping is copied; a name given twice is an :class:`OptionError`.
     option : str, default ``"--const"``
         The option named in error messages.
-
-    Returns
-    -------
-    dict
-
-    Raises
-    ------
-    OptionError
-        For a malformed item or a name given twice.
 
     Examples
     --------
@@ -448,36 +436,23 @@ def evaluate_constants(decls: Sequence[A.Constant], given: Mapping[str, object],
 
 def resolve_constants(program: A.Program, given: Mapping[str, object] | None = None, *,
                       needed: Iterable[str] | None = None) -> dict[str, tuple[str, object]]:
-    """The values of a program's constants, given and defined.
+    """The values of a program's constants, given and defined: ``name -> (type, value)``.
 
     Parameters
     ----------
     program : Program
     given : mapping or str, optional
-        Values for undefined constants (a mapping or the ``--const`` text); giving
-        a constant that the model defines, or one it does not declare, is an error.
+        Values for undefined constants (a mapping or the ``--const`` text); giving a
+        constant that the model defines, or one it does not declare, is a ModelError.
     needed : iterable of str, optional
         The names whose constants must be known (default: those the model's
-        expressions use).  The other undefined constants may stay undefined and
-        are left out, with what depends on them.
-
-    Returns
-    -------
-    dict
-        ``name -> (type, value)``.
-
-    Raises
-    ------
-    ModelError
-        For a missing, doubly given, defined or unknown constant, or a value of the
-        wrong type (naming the file and the line).
+        expressions use); other undefined constants are left out.
 
     Examples
     --------
     >>> from pmc_kit.prism import parse_prism, resolve_constants
     >>> prog = parse_prism("dtmc const int N; const double p = 1/N; "
-    ...                    "module m x : [0..N] init 0; "
-    ...                    "[] true -> p:(x'=0) + (1-p):(x'=N); endmodule")
+    ...                    "module m x : [0..N] init 0; [] true -> (x'=0); endmodule")
     >>> resolve_constants(prog, "N=4")
     {'N': ('int', 4), 'p': ('double', 0.25)}
     """
@@ -534,12 +509,8 @@ def property_constants(items: Sequence, given: Mapping[str, object], program: A.
 class ConstantSweep:
     """The given constants and their values: one value each, or several for a range.
 
-    Attributes
-    ----------
-    model, properties : tuple of (name, values)
-        The constants of the model and of the properties file, in declaration order.
-    ranged : tuple of str
-        The names given as ranges.
+    ``model`` and ``properties`` are ``(name, values)`` pairs in declaration order;
+    ``ranged`` the names given as ranges.
     """
 
     model: tuple[tuple[str, tuple], ...] = ()
@@ -581,38 +552,23 @@ class ConstantSweep:
 
 def constant_sweep(given, program: A.Program | None, file_constants: Sequence[A.Constant] = (),
                    file_source: str | None = None, *, option: str = "--const") -> ConstantSweep:
-    """Check the given constants against a model and a properties file, and expand ranges.
+    """Check given constants against a model and a properties file, and expand ranges.
 
     Parameters
     ----------
     given : str or mapping
-        As for :func:`parse_constants`; values may be ranges ``start:end`` or
-        ``start:step:end``.
+        As for :func:`parse_constants`; values may be ranges ``a:b`` or ``a:step:b``.
     program : Program or None
-        The model.
-    file_constants : sequence of Constant, optional
-        The constants declared by a properties file.
-    file_source : str, optional
-        The properties file's name, for error messages.
+    file_constants, file_source : optional
+        The constants of a properties file and its name.
     option : str, default ``"--const"``
-        The option named in error messages.
-
-    Returns
-    -------
-    ConstantSweep
-
-    Raises
-    ------
-    ModelError, OptionError
-        For constants that are unknown, defined, given twice or malformed.
 
     Examples
     --------
     >>> from pmc_kit.prism import constant_sweep, parse_prism
     >>> prog = parse_prism("dtmc const int N; module m x : [0..N] init 0; endmodule")
-    >>> sweep = constant_sweep("N=2:2:6", prog)
-    >>> sweep.is_range, sweep.model_settings()
-    (True, [{'N': 2}, {'N': 4}, {'N': 6}])
+    >>> constant_sweep("N=2:2:6", prog).model_settings()
+    [{'N': 2}, {'N': 4}, {'N': 6}]
     """
     given = parse_constants(given, option=option)
     mine, theirs = assign_given(given, program, file_constants, file_source, option=option)
