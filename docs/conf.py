@@ -31,12 +31,14 @@ extensions = [
 source_suffix = {".rst": "restructuredtext", ".md": "myst-nb"}
 exclude_patterns = ["_build", "**/.ipynb_checkpoints", "jupyter_execute"]
 root_doc = "index"
+templates_path = ["_templates"]
 
 # -- API reference -------------------------------------------------------------------
 autosummary_generate = True
 autosummary_imported_members = True
 autodoc_default_options = {"member-order": "bysource"}
 autodoc_typehints = "none"  # numpydoc's Parameters sections carry the types
+autodoc_inherit_docstrings = False  # e.g. gymnasium's docstrings are not numpydoc
 numpydoc_show_class_members = False
 numpydoc_class_members_toctree = False
 numpydoc_xref_param_type = False
