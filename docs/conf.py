@@ -29,7 +29,7 @@ extensions = [
 ]
 
 source_suffix = {".rst": "restructuredtext", ".md": "myst-nb"}
-exclude_patterns = ["_build", "**/.ipynb_checkpoints", "jupyter_execute"]
+exclude_patterns = ["_build", "_templates", "**/.ipynb_checkpoints", "jupyter_execute"]
 root_doc = "index"
 templates_path = ["_templates"]
 

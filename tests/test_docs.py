@@ -35,7 +35,7 @@ def test_api_reference_lists_the_facade():
 def test_every_page_is_in_a_toctree():
     pages = {p.relative_to(DOCS).with_suffix("").as_posix()
              for p in DOCS.rglob("*") if p.suffix in (".md", ".rst")
-             and "_build" not in p.parts and "generated" not in p.parts}
+             and not {"_build", "_templates", "generated"} & set(p.parts)}
     text = "\n".join(p.read_text(encoding="utf-8") for p in DOCS.rglob("index.*")
                      if p.suffix in (".md", ".rst"))
     entries = set(re.findall(r"^\s*([a-z_]+(?:/[a-z_]+)?)\s*$", text, re.M))
