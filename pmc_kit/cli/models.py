@@ -71,21 +71,15 @@ def plan_cmd(model, formula, const, beta, support, as_json, dot_file):
     This is the paper's product-based model checker (PMC): it plans on the
     transition system of MODEL (see --support) with the model's labels.
     """
-    from ..automata import translate
-    from ..checker.pmc import build_rpa, synthesize
-    from ..checker.product import state_letters
-    from ..explicit.ts import TransitionSystem
     from ..ltl import parse_ltl
+    from ..planning import plan
     from ..prism.constants import refuse_ranges
     from ..prism.files import load_model
 
     phi = parse_ltl(formula)
     m, _ = load_model(model, refuse_ranges(const, "pmckit plan"))
-    state_letters(m, phi.aps())  # unknown labels: one clear error before translating
-    ts = TransitionSystem.from_mdp(m, support=support)
-    dra = translate(phi)
-    rpa = build_rpa(ts, dra)
-    run = synthesize(rpa, beta=beta)
+    run = plan(m, phi, beta=beta, support=support)
+    rpa, dra = run.rpa, run.rpa.dra
     pre, cyc = run.steps()
     if dot_file:
         from .._io import atomic_write

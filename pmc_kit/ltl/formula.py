@@ -43,7 +43,12 @@ _uid = itertools.count()
 
 
 class Formula:
-    """An LTL formula node. Build formulas with the constructors, never directly.
+    """An immutable, hash-consed LTL formula.
+
+    Build formulas with the constructors (:func:`Ap`, :func:`Not`, :func:`And`, ...) or
+    :func:`~pmc_kit.ltl.parse_ltl`, never ``Formula()``.  The constructors normalise
+    (flattening, sorting, constant folding) and intern every node, so equal formulas are
+    the same object.  ``str(f)`` prints Spot's syntax, which parses back to ``f``.
 
     Attributes
     ----------
@@ -53,6 +58,15 @@ class Formula:
         Operands (sorted for ``&``, ``|``, ``xor``, ``<->``).
     name : str or None
         The proposition's name when ``op == "ap"``.
+
+    Examples
+    --------
+    >>> from pmc_kit.ltl import Ap, And, parse_ltl
+    >>> And(Ap("b"), Ap("a")) is And(Ap("a"), Ap("b")) is parse_ltl("a & b")
+    True
+    >>> f = parse_ltl("G(request -> F grant)")
+    >>> str(f), f.op, f.aps(), f.size()
+    ('G(request -> F grant)', 'G', ('grant', 'request'), 5)
     """
 
     __slots__ = ("op", "children", "name", "_hash", "_key", "_height", "_size", "_aps",
@@ -198,14 +212,41 @@ FALSE: Formula = _make("ff")
 
 
 def Ap(name: str) -> Formula:
-    """The atomic proposition ``name`` (any non-empty string)."""
+    """The atomic proposition ``name`` (names that are not identifiers print quoted).
+
+    Parameters
+    ----------
+    name : str
+        Any non-empty string.
+
+    Raises
+    ------
+    ValueError
+        If ``name`` is empty or not a string.
+
+    Examples
+    --------
+    >>> from pmc_kit.ltl import Ap
+    >>> Ap("goal") is Ap("goal"), str(Ap("at door"))
+    (True, '"at door"')
+    """
     if not isinstance(name, str) or not name:
         raise ValueError(f"Ap(): a proposition needs a non-empty name, got {name!r}")
     return _make("ap", (), name)
 
 
 def Not(f: Formula) -> Formula:
-    """Negation; ``!true = false``, ``!!f = f``."""
+    """Negation ``!f``; ``!true`` is ``false`` and ``!!f`` is ``f``.
+
+    Parameters
+    ----------
+    f : Formula
+
+    Examples
+    --------
+    >>> str(Not(Ap("a"))), Not(Not(Ap("a"))) is Ap("a")
+    ('!a', True)
+    """
     if f is TRUE:
         return FALSE
     if f is FALSE:
@@ -245,17 +286,50 @@ def _sort_key(f: Formula) -> tuple:
 
 
 def And(*fs: Formula) -> Formula:
-    """n-ary conjunction (flattened, sorted, constants folded, ``f & !f = false``)."""
+    """Conjunction of any number of formulas.
+
+    Flattened, sorted, duplicates dropped; ``true`` operands vanish, ``false`` or a pair
+    ``f``, ``!f`` gives ``false``, and no operand gives ``true``.
+
+    Parameters
+    ----------
+    *fs : Formula
+
+    Examples
+    --------
+    >>> str(And(Ap("b"), And(Ap("a"), TRUE), Ap("a"))), And(Ap("a"), Not(Ap("a")))
+    ('a & b', parse_ltl('false'))
+    """
     return _nary("&", TRUE, FALSE, fs)
 
 
 def Or(*fs: Formula) -> Formula:
-    """n-ary disjunction (flattened, sorted, constants folded, ``f | !f = true``)."""
+    """Disjunction of any number of formulas (the dual of :func:`And`).
+
+    Parameters
+    ----------
+    *fs : Formula
+
+    Examples
+    --------
+    >>> str(Or(Ap("b"), Ap("a"))), Or(Ap("a"), Not(Ap("a"))), Or()
+    ('a | b', parse_ltl('true'), parse_ltl('false'))
+    """
     return _nary("|", FALSE, TRUE, fs)
 
 
 def Xor(a: Formula, b: Formula) -> Formula:
-    """Exclusive or (commutative: operands sorted)."""
+    """Exclusive or ``a xor b`` (operands sorted); ``f xor f`` is ``false``.
+
+    Parameters
+    ----------
+    a, b : Formula
+
+    Examples
+    --------
+    >>> str(Xor(Ap("b"), Ap("a"))), Xor(Ap("a"), Ap("a"))
+    ('a xor b', parse_ltl('false'))
+    """
     if a is b:
         return FALSE
     for x, y in ((a, b), (b, a)):
@@ -270,7 +344,17 @@ def Xor(a: Formula, b: Formula) -> Formula:
 
 
 def Implies(a: Formula, b: Formula) -> Formula:
-    """Implication ``a -> b``."""
+    """Implication ``a -> b``; ``true -> b`` is ``b``, ``a -> a`` is ``true``.
+
+    Parameters
+    ----------
+    a, b : Formula
+
+    Examples
+    --------
+    >>> str(Implies(Ap("a"), Ap("b"))), Implies(Ap("a"), Ap("a"))
+    ('a -> b', parse_ltl('true'))
+    """
     if a is TRUE:
         return b
     if a is FALSE or b is TRUE or a is b:
@@ -281,7 +365,17 @@ def Implies(a: Formula, b: Formula) -> Formula:
 
 
 def Equiv(a: Formula, b: Formula) -> Formula:
-    """Equivalence ``a <-> b`` (commutative: operands sorted)."""
+    """Equivalence ``a <-> b`` (operands sorted); ``f <-> f`` is ``true``.
+
+    Parameters
+    ----------
+    a, b : Formula
+
+    Examples
+    --------
+    >>> str(Equiv(Ap("b"), Ap("a"))), Equiv(Ap("a"), Ap("a"))
+    ('a <-> b', parse_ltl('true'))
+    """
     if a is b:
         return TRUE
     for x, y in ((a, b), (b, a)):
@@ -296,28 +390,68 @@ def Equiv(a: Formula, b: Formula) -> Formula:
 
 
 def X(f: Formula) -> Formula:
-    """Next; ``X true = true``, ``X false = false``."""
+    """Next: ``f`` holds from the next position on; ``X true`` is ``true``.
+
+    Parameters
+    ----------
+    f : Formula
+
+    Examples
+    --------
+    >>> str(X(X(Ap("a"))))
+    'X X a'
+    """
     if f is TRUE or f is FALSE:
         return f
     return _make("X", (f,))
 
 
 def F(f: Formula) -> Formula:
-    """Eventually; ``F F f = F f``."""
+    """Eventually: ``f`` holds at some position; ``F F f`` is ``F f``.
+
+    Parameters
+    ----------
+    f : Formula
+
+    Examples
+    --------
+    >>> str(F(Ap("a"))), F(F(Ap("a"))) is F(Ap("a"))
+    ('F a', True)
+    """
     if f is TRUE or f is FALSE or f.op == "F":
         return f
     return _make("F", (f,))
 
 
 def G(f: Formula) -> Formula:
-    """Always; ``G G f = G f``."""
+    """Always: ``f`` holds at every position; ``G G f`` is ``G f``.
+
+    Parameters
+    ----------
+    f : Formula
+
+    Examples
+    --------
+    >>> str(G(Ap("a"))), G(G(Ap("a"))) is G(Ap("a"))
+    ('G a', True)
+    """
     if f is TRUE or f is FALSE or f.op == "G":
         return f
     return _make("G", (f,))
 
 
 def U(a: Formula, b: Formula) -> Formula:
-    """Strong until ``a U b``."""
+    """Strong until: ``b`` holds eventually and ``a`` until then; ``true U b`` is ``F b``.
+
+    Parameters
+    ----------
+    a, b : Formula
+
+    Examples
+    --------
+    >>> str(U(Ap("a"), Ap("b"))), str(U(TRUE, Ap("b")))
+    ('a U b', 'F b')
+    """
     if b is TRUE or b is FALSE or a is FALSE or a is b:
         return b
     if a is TRUE:
@@ -326,7 +460,17 @@ def U(a: Formula, b: Formula) -> Formula:
 
 
 def R(a: Formula, b: Formula) -> Formula:
-    """Release ``a R b`` (weak; dual of U)."""
+    """Release ``a R b = !(!a U !b)``: ``b`` holds until and with the first ``a``, or forever.
+
+    Parameters
+    ----------
+    a, b : Formula
+
+    Examples
+    --------
+    >>> str(R(Ap("a"), Ap("b"))), str(R(FALSE, Ap("b")))
+    ('a R b', 'G b')
+    """
     if b is TRUE or b is FALSE or a is TRUE or a is b:
         return b
     if a is FALSE:
@@ -335,7 +479,17 @@ def R(a: Formula, b: Formula) -> Formula:
 
 
 def W(a: Formula, b: Formula) -> Formula:
-    """Weak until ``a W b = (a U b) | G a``."""
+    """Weak until ``a W b = (a U b) | G a``.
+
+    Parameters
+    ----------
+    a, b : Formula
+
+    Examples
+    --------
+    >>> str(W(Ap("a"), Ap("b"))), W(TRUE, Ap("b"))
+    ('a W b', parse_ltl('true'))
+    """
     if b is TRUE or a is TRUE:
         return TRUE
     if a is FALSE or a is b:
@@ -346,7 +500,17 @@ def W(a: Formula, b: Formula) -> Formula:
 
 
 def M(a: Formula, b: Formula) -> Formula:
-    """Strong release ``a M b = b U (a & b)``."""
+    """Strong release ``a M b = b U (a & b)``.
+
+    Parameters
+    ----------
+    a, b : Formula
+
+    Examples
+    --------
+    >>> str(M(Ap("a"), Ap("b"))), M(TRUE, Ap("b")) is Ap("b")
+    ('a M b', True)
+    """
     if b is FALSE or a is FALSE:
         return FALSE
     if a is TRUE or a is b:
@@ -394,7 +558,21 @@ def spot_ap(name: str) -> str:
 
 
 def to_spot(f: Formula) -> str:
-    """Spot's syntax, with minimal but unambiguous parentheses."""
+    """Print a formula in Spot's syntax, with minimal but unambiguous parentheses.
+
+    ``str(f)`` is the same; the text parses back to ``f`` and is read by Spot, Owl
+    and Storm.
+
+    Parameters
+    ----------
+    f : Formula
+
+    Examples
+    --------
+    >>> from pmc_kit.ltl import parse_ltl, to_spot
+    >>> to_spot(parse_ltl("◇(A ∧ ◇T) ∧ □¬C"))
+    'G !C & F(A & F T)'
+    """
     return _spot(f)
 
 

@@ -57,10 +57,20 @@ MAX_VALUES = 100_000
 
 def parse_constants(spec: str | Mapping[str, object] | None, *, option: str = "--const"
                     ) -> dict[str, object]:
-    """``"N=10,p=0.3"`` -> ``{"N": "10", "p": "0.3"}`` (a mapping is copied).
+    """Split the ``--const`` text ``"N=10,p=0.3"`` into names and values (text, ranges too).
 
-    Values stay text (ranges too: ``"N=2:6"`` gives ``{"N": "2:6"}``); they get
-    their types from the declarations.  A name given twice is an error.
+    Parameters
+    ----------
+    spec : str, mapping or None
+        A mapping is copied; a name given twice is an :class:`OptionError`.
+    option : str, default ``"--const"``
+        The option named in error messages.
+
+    Examples
+    --------
+    >>> from pmc_kit.prism import parse_constants
+    >>> parse_constants("N=10,p=0.3,b=true")
+    {'N': '10', 'p': '0.3', 'b': 'true'}
     """
     if spec is None:
         return {}
@@ -426,13 +436,25 @@ def evaluate_constants(decls: Sequence[A.Constant], given: Mapping[str, object],
 
 def resolve_constants(program: A.Program, given: Mapping[str, object] | None = None, *,
                       needed: Iterable[str] | None = None) -> dict[str, tuple[str, object]]:
-    """The model's constants: ``name -> (type, value)``.
+    """The values of a program's constants, given and defined: ``name -> (type, value)``.
 
-    ``given`` supplies values for undefined constants (a mapping or the
-    ``--const`` text); giving a constant that the model defines, or one it does
-    not declare, is an error.  The undefined constants that ``needed`` uses
-    (default: the model's expressions, see :func:`model_uses`) must be given; the
-    others may stay undefined and are left out, with what depends on them.
+    Parameters
+    ----------
+    program : Program
+    given : mapping or str, optional
+        Values for undefined constants (a mapping or the ``--const`` text); giving a
+        constant that the model defines, or one it does not declare, is a ModelError.
+    needed : iterable of str, optional
+        The names whose constants must be known (default: those the model's
+        expressions use); other undefined constants are left out.
+
+    Examples
+    --------
+    >>> from pmc_kit.prism import parse_prism, resolve_constants
+    >>> prog = parse_prism("dtmc const int N; const double p = 1/N; "
+    ...                    "module m x : [0..N] init 0; [] true -> (x'=0); endmodule")
+    >>> resolve_constants(prog, "N=4")
+    {'N': ('int', 4), 'p': ('double', 0.25)}
     """
     given = parse_constants(given)
     mine, _ = assign_given(given, program)
@@ -530,8 +552,24 @@ class ConstantSweep:
 
 def constant_sweep(given, program: A.Program | None, file_constants: Sequence[A.Constant] = (),
                    file_source: str | None = None, *, option: str = "--const") -> ConstantSweep:
-    """Check the given constants (text or mapping) against the model and the properties
-    file (see :func:`assign_given`) and expand their ranges."""
+    """Check given constants against a model and a properties file, and expand ranges.
+
+    Parameters
+    ----------
+    given : str or mapping
+        As for :func:`parse_constants`; values may be ranges ``a:b`` or ``a:step:b``.
+    program : Program or None
+    file_constants, file_source : optional
+        The constants of a properties file and its name.
+    option : str, default ``"--const"``
+
+    Examples
+    --------
+    >>> from pmc_kit.prism import constant_sweep, parse_prism
+    >>> prog = parse_prism("dtmc const int N; module m x : [0..N] init 0; endmodule")
+    >>> constant_sweep("N=2:2:6", prog).model_settings()
+    [{'N': 2}, {'N': 4}, {'N': 6}]
+    """
     given = parse_constants(given, option=option)
     mine, theirs = assign_given(given, program, file_constants, file_source, option=option)
 
