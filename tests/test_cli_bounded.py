@@ -7,7 +7,6 @@ from click.testing import CliRunner
 
 from pmc_kit.checker.bounded import verify_step_scheduler
 from pmc_kit.checker.step_scheduler import read_step_scheduler
-from pmc_kit.checker.storm import have_stormpy
 from pmc_kit.cli import main
 from pmc_kit.prism import build_model, parse_prism, parse_property, property_labels
 
@@ -80,7 +79,7 @@ def test_step_scheduler_file(tmp_path):
                                              "index,x,y,from_step,action,choice"]
 
 
-@pytest.mark.skipif(not have_stormpy(), reason="stormpy is not installed")
+@pytest.mark.storm
 def test_storm_cross_check_of_bounded_properties():
     for prop in ('Pmax=? [ G<=20 !"C" ]', 'Pmin=? [ !"C" U[3,10] "B" ]', 'Pmax=? [ F>=3 "B" ]'):
         d = json.loads(run("check", "models/grid10.prism", prop, "--storm", "--json").output)

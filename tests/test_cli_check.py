@@ -5,7 +5,6 @@ import json
 import pytest
 from click.testing import CliRunner
 
-from pmc_kit.checker.storm import have_stormpy
 from pmc_kit.cli import main
 from pmc_kit.ltl import holds, parse_ltl
 
@@ -93,7 +92,7 @@ def test_plan_dot(tmp_path):
     assert r.exit_code == 0 and dot.read_text().startswith("digraph plan {")
 
 
-@pytest.mark.skipif(not have_stormpy(), reason="stormpy is not installed")
+@pytest.mark.storm
 def test_storm_cross_check():
     d = json.loads(run("check", "models/grid10.prism", "F(A & F T)", "--storm", "--json").output)
     st = d["storm"]

@@ -261,9 +261,6 @@ def test_settle_compares_with_the_exact_value():
 
 @pytest.mark.storm
 def test_storm_exact_mode_on_the_grid(tmp_path):
-    from pmc_kit.checker.storm import have_stormpy
-    if not have_stormpy():
-        pytest.skip("stormpy is not installed")
     r = run("check", GRID, "!C U (A & (!C U T))", "--storm", "--json")
     assert r.exit_code == 0, r.output
     d = json.loads(r.stdout)
@@ -281,10 +278,8 @@ def test_storm_exact_mode_on_a_symmetric_walk(via):
     """A symmetric random walk from the middle reaches the top with probability exactly
     1/2; Storm's default engine stops 2.6e-7 away from it."""
     from pmc_kit.checker.ltl_check import check
-    from pmc_kit.checker.storm import cross_check, have_stormpy
+    from pmc_kit.checker.storm import cross_check
     from pmc_kit.prism import load_prism
-    if not have_stormpy():
-        pytest.skip("stormpy is not installed")
     path = str(ROOT / "models" / "random_walk.prism")
     res = check(load_prism(path), "F goal")  # N = 20
     kw = {"prism_path": path, "prop": 'P=? [ F "goal" ]'} if via == "prism" else {}

@@ -1,12 +1,9 @@
-"""Random models, exact brute-force oracles and a Storm runner for the checker tests."""
+"""Random models and exact brute-force oracles for the checker tests (the Storm runner
+and the writer of Storm's explicit format are in tests/_storm.py)."""
 
 from __future__ import annotations
 
 import itertools
-import json
-import os
-import subprocess
-import sys
 from fractions import Fraction
 
 import numpy as np
@@ -53,103 +50,6 @@ def random_model(rng, n: int, *, p_target: float = 0.12, **kw) -> tuple[SparseMD
     kind = "dtmc" if kw.get("dtmc") else "mdp"
     m = SparseMDP.from_dict(trans, labels={"target": target, "stay": stay}, kind=kind)
     return m, trans
-
-
-def to_storm_files(model: SparseMDP, base: str, state_reward=None) -> dict:
-    """Write ``base.tra``/``base.lab`` (and ``base.rew``) in Storm's explicit format."""
-    n = model.num_states
-    dtmc = model.num_choices == n
-    lines = ["dtmc" if dtmc else "mdp"]
-    for s in range(n):
-        for k, a in enumerate(model.choices(s)):
-            cols, probs = model.successors(a)
-            for t, p in zip(cols, probs):
-                if dtmc:
-                    lines.append(f"{s} {int(t)} {float(p)!r}")
-                else:
-                    lines.append(f"{s} {k} {int(t)} {float(p)!r}")
-    with open(base + ".tra", "w") as f:
-        f.write("\n".join(lines) + "\n")
-    names = sorted(model.labels)
-    lab = ["#DECLARATION", " ".join(["init", *names]), "#END"]
-    for s in range(n):
-        here = [nm for nm in names if model.labels[nm][s]]
-        if s == 0:
-            here = ["init", *here]
-        if here:
-            lab.append(f"{s} " + " ".join(here))
-    with open(base + ".lab", "w") as f:
-        f.write("\n".join(lab) + "\n")
-    out = {"tra": base + ".tra", "lab": base + ".lab", "n": n}
-    if state_reward is not None:
-        with open(base + ".rew", "w") as f:
-            body = "".join(f"{s} {float(r)!r}\n" for s, r in enumerate(state_reward) if r)
-            f.write(body or "0 0.0\n")  # Storm cannot map an empty file
-        out["rew"] = base + ".rew"
-    return out
-
-
-STORM_SCRIPT = r"""
-import json, sys
-import stormpy
-spec = json.load(open(sys.argv[1]))
-try:
-    env = stormpy.environments.exact()
-except Exception:
-    env = None
-out = []
-for job in spec:
-    kw = {"state_rewards": job["rew"]} if "rew" in job else {}
-    model = stormpy.build_model_from_explicit(job["tra"], job["lab"], **kw)
-    props = stormpy.parse_properties(";".join(job["props"]))
-    res = []
-    for p in props:
-        if env is None:
-            r = stormpy.model_checking(model, p, only_initial_states=False)
-        else:
-            r = stormpy.model_checking(model, p, only_initial_states=False, environment=env)
-        res.append([float(r.get_value(i)) for i in range(model.nr_states)])
-    out.append(res)
-json.dump(out, open(sys.argv[2], "w"))
-"""
-
-
-def have_stormpy() -> bool:
-    try:
-        r = subprocess.run([sys.executable, "-c", "import stormpy"], capture_output=True,
-                           timeout=60)
-    except subprocess.TimeoutExpired:
-        return False
-    return r.returncode == 0
-
-
-class StormCrash(RuntimeError):
-    """stormpy crashed (signal) or timed out: a problem of the reference tool."""
-
-
-def run_storm(jobs: list[dict], workdir: str, timeout: float = 120) -> list[list[list[float]]]:
-    """Run stormpy on the jobs in a subprocess.
-
-    Raises :class:`StormCrash` on a crash or timeout, ``RuntimeError`` on an error.
-    """
-    spec = os.path.join(workdir, "jobs.json")
-    res = os.path.join(workdir, "results.json")
-    script = os.path.join(workdir, "storm_run.py")
-    with open(spec, "w") as f:
-        json.dump(jobs, f)
-    with open(script, "w") as f:
-        f.write(STORM_SCRIPT)
-    try:
-        p = subprocess.run([sys.executable, script, spec, res], capture_output=True, text=True,
-                           timeout=timeout)
-    except subprocess.TimeoutExpired as e:
-        raise StormCrash(f"stormpy timed out after {timeout} s") from e
-    if p.returncode < 0:
-        raise StormCrash(f"stormpy crashed with signal {-p.returncode}")
-    if p.returncode != 0:
-        raise RuntimeError(f"stormpy failed (code {p.returncode}): {p.stderr[-2000:]}")
-    with open(res) as f:
-        return json.load(f)
 
 
 # ----------------------------------------------------------------------- exact oracle

@@ -5,8 +5,6 @@ from __future__ import annotations
 
 import json
 import random
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -17,45 +15,13 @@ from pmc_kit.checker.ltl_check import check
 from pmc_kit.checker.property import check_property
 from pmc_kit.checker.step_scheduler import (StepScheduler, read_step_scheduler,
                                             write_step_scheduler)
-from pmc_kit.checker.storm import have_stormpy
 from pmc_kit.errors import ModelError
 from pmc_kit.explicit import SparseMDP
 from pmc_kit.prism import build_model, parse_prism, parse_properties, property_labels
+from _storm import storm_values
 from randmodels import random_model, to_prism_text
 
 MODELS = Path(__file__).resolve().parents[2] / "models"
-storm = pytest.mark.skipif(not have_stormpy(), reason="stormpy is not installed")
-
-_CHILD = r"""
-import json, sys
-import stormpy
-jobs = json.loads(sys.stdin.read())
-out = []
-for job in jobs:
-    try:
-        prog = stormpy.parse_prism_program(job["path"])
-        props = stormpy.parse_properties(job["prop"], prog)
-        if job["exact"]:
-            model = stormpy.build_model[stormpy.Rational](prog, props)
-        else:
-            model = stormpy.build_model(prog, props)
-        r = stormpy.model_checking(model, props[0])
-        v = r.get_value(model.initial_states[0])
-        out.append({"value": float(v), "text": str(v), "error": None})
-    except Exception as e:
-        out.append({"value": None, "error": f"{type(e).__name__}: {e}"})
-print("STORMJSON" + json.dumps(out))
-"""
-
-
-def _storm(jobs: list[dict], timeout: float = 900) -> list[dict]:
-    r = subprocess.run([sys.executable, "-c", _CHILD], input=json.dumps(jobs), text=True,
-                       capture_output=True, timeout=timeout)
-    for line in r.stdout.splitlines():
-        if line.startswith("STORMJSON"):
-            return json.loads(line[9:])
-    raise RuntimeError(f"Storm batch failed (exit {r.returncode}): {r.stderr[-2000:]}")
-
 
 OPERANDS = ['"a"', '!"b"', '("a" | "c")', '("b" & !"c")', 'true', '"c"', '!("a" & "b")']
 
@@ -107,7 +73,7 @@ def _ours(m, prog, spec, **kw):
     return check_property(m, spec, property_labels(spec, m, prog), **kw)
 
 
-@storm
+@pytest.mark.storm
 def test_random_models_against_storm(tmp_path):
     cases = _cases(tmp_path, 11, 40, 8)
     assert len(cases) >= 300
@@ -116,7 +82,7 @@ def test_random_models_against_storm(tmp_path):
                                                                for c in cases)
     jobs = [{"path": str(p), "prop": s.storm_query(m.kind), "exact": ex}
             for p, _, m, s, ex in cases]
-    answers = _storm(jobs)
+    answers = storm_values(jobs, timeout=900)
     bad = []
     for (p, prog, m, spec, _), ans in zip(cases, answers):
         assert ans["error"] is None, (spec.text, jobs[len(bad)]["prop"], ans["error"])
@@ -251,7 +217,7 @@ NESTED = ['G (!"a" | F<=2 "b")', 'F<=3 (G "a")', '(F<=2 "a") & (G !"c")', 'X (F<
           '(F[1,3] "a") | (G "b")']
 
 
-@storm
+@pytest.mark.storm
 def test_nested_bounded_operators_against_storm(tmp_path):
     # Storm reads these texts itself (its LTL path); we unroll them into X
     rng = random.Random(3)
@@ -267,7 +233,8 @@ def test_nested_bounded_operators_against_storm(tmp_path):
             spec = parse_properties(f"{head} [ {f} ]", program=prog)[0]
             assert spec.bounded is None and spec.unrolled
             cases.append((path, prog, m, spec))
-    answers = _storm([{"path": str(p), "prop": s.text, "exact": True} for p, _, _, s in cases])
+    answers = storm_values([{"path": str(p), "prop": s.text, "exact": True}
+                            for p, _, _, s in cases], timeout=900)
     for (p, prog, m, spec), ans in zip(cases, answers):
         assert ans["error"] is None, (spec.text, ans["error"])
         assert _ours(m, prog, spec, precision=1e-12).value == pytest.approx(ans["value"],

@@ -11,14 +11,12 @@ import numpy as np
 import pytest
 
 from pmc_kit.checker.bounded import check_bounded, verify_step_scheduler
-from pmc_kit.checker.storm import have_stormpy
 from pmc_kit.explicit import SparseMDP
 from pmc_kit.ltl import Ap, Not
 from pmc_kit.prism import StepBounded, build_model, parse_prism, parse_properties, \
     property_labels
 
 MODELS = Path(__file__).resolve().parents[2] / "models"
-storm = pytest.mark.skipif(not have_stormpy(), reason="stormpy is not installed")
 
 
 def _walk(n: int, lazy: bool = False) -> str:
@@ -198,9 +196,9 @@ def test_bounds_are_sound_for_a_random_large_mdp():
     assert stops == {("window", "vgap"), ("window", "ratio"), ("prefix", "ratio")}
 
 
-@storm
+@pytest.mark.storm
 def test_large_bounds_against_storm():
-    from stormbatch import storm_values
+    from _storm import storm_values
     jobs = [  # (model, ours, Storm's property, whether Storm's value is 1 - ours)
         ("grid10.prism", 'Pmax=? [ G<=100000 !"C" ]', 'Pmin=? [ F<=100000 "C" ]', True),
         ("grid10.prism", 'Pmin=? [ G<=100000 !"C" ]', 'Pmax=? [ F<=100000 "C" ]', True),

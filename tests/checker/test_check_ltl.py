@@ -9,7 +9,6 @@ from pmc_kit.automata import translate
 from pmc_kit.checker.ltl_check import check
 from pmc_kit.checker.policy import verify_policy
 from pmc_kit.checker.product import build_product
-from pmc_kit.checker.storm import have_stormpy
 from pmc_kit.errors import ModelError
 from pmc_kit.explicit import SparseMDP
 from pmc_kit.ltl import Not, holds, parse_ltl, to_prism
@@ -175,10 +174,10 @@ def test_interval_and_policy_iteration_agree():
         assert a.lower - 1e-12 <= b.value <= a.upper + 1e-12
 
 
-@pytest.mark.skipif(not have_stormpy(), reason="stormpy is not installed")
+@pytest.mark.storm
 def test_differential_against_storm(tmp_path):
     """>= 500 random MDPs and DTMCs x random formulas: our values equal Storm's to 1e-6."""
-    from stormbatch import storm_values
+    from _storm import storm_values
     rng = random.Random(2026)
     cases = []
     for i in range(560):

@@ -12,7 +12,8 @@ import os
 import numpy as np
 import pytest
 
-from _checker_models import StormCrash, have_stormpy, random_model, run_storm, to_storm_files
+from _checker_models import random_model
+from _storm import StormCrash, run_storm, to_storm_files
 from pmc_kit.checker.reach import expected_reward, pmax, pmin, reach_prob
 
 pytestmark = pytest.mark.storm
@@ -45,8 +46,6 @@ def _models():
 
 @pytest.fixture(scope="module")
 def storm_results(tmp_path_factory):
-    if not have_stormpy():
-        pytest.skip("stormpy is not installed")
     d = str(tmp_path_factory.mktemp("storm"))
     models = _models()
     jobs = []

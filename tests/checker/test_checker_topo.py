@@ -247,10 +247,8 @@ def test_topological_vs_storm_exact(tmp_path):
     """Medium random MDPs (30..300 states) and layered ones vs Storm's exact engine."""
     import os
 
-    from _checker_models import StormCrash, have_stormpy, run_storm, to_storm_files
+    from _storm import StormCrash, run_storm, to_storm_files
 
-    if not have_stormpy():
-        pytest.skip("stormpy is not installed")
     rng = np.random.default_rng(77)
     models = []
     for i in range(12):

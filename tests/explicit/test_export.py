@@ -10,7 +10,7 @@ import pytest
 from pmc_kit.explicit import GridWorld, SparseMDP, to_drn, to_prism, to_tra_lab, write_drn, write_tra_lab
 from pmc_kit.explicit.export import safe_identifier
 from pmc_kit.prism import build_model, load_prism, parse_prism
-from stormrun import storm, storm_explicit_info, storm_info
+from _storm import storm_explicit_info, storm_info
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -107,7 +107,7 @@ def _expected_labels(m):
     return out
 
 
-@storm
+@pytest.mark.storm
 @pytest.mark.parametrize("name", sorted(MODELS))
 def test_storm_reads_all_exports(tmp_path, name):
     m = MODELS[name]()
@@ -127,7 +127,7 @@ def test_storm_reads_all_exports(tmp_path, name):
     assert _storm_labels(st) == want
 
 
-@storm
+@pytest.mark.storm
 def test_storm_checks_exported_grid_like_the_prism_file(tmp_path):
     import tomllib
     exp = tomllib.loads((ROOT / "models" / "expected.toml").read_text())["grid10"]

@@ -14,8 +14,8 @@ import sys
 from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
-sys.path.insert(0, str(HERE))
-from stormrun import storm_info  # noqa: E402
+sys.path.insert(0, str(HERE.parent))
+from _storm import storm_info  # noqa: E402
 
 MODELS = HERE.parents[1] / "models"
 CASES = HERE / "casestudies"

@@ -13,14 +13,13 @@ line per value of the constants it depends on.
 
 from __future__ import annotations
 
-import json
 import re
-import subprocess
 import sys
 from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
-sys.path.insert(0, str(HERE))
+sys.path[:0] = [str(HERE), str(HERE.parent)]
+from _storm import storm_results  # noqa: E402
 from resultfiles import read  # noqa: E402
 
 from pmc_kit.prism import constant_sweep, parse_prism  # noqa: E402
@@ -30,40 +29,10 @@ from pmc_kit.prism.parse import parse_properties_raw  # noqa: E402
 
 RESULTS = HERE / "results"
 
-_STORM = r"""
-import json, sys
-import stormpy
-args = json.loads(sys.argv[1])
-prog = stormpy.parse_prism_program(args["path"])
-if args["constants"]:
-    prog, _ = stormpy.instantiate_constants(prog, args["constants"])
-props = stormpy.parse_properties(";".join(args["properties"]), prog)
-m = stormpy.build_model[stormpy.Rational](prog, props)
-init = m.initial_states[0]
-out = []
-for p in props:
-    r = stormpy.model_checking(m, p)
-    if hasattr(r, "get_truth_values_vector"):
-        out.append("true" if r.get_truth_values_vector()[init] else "false")
-    else:
-        out.append(str(r.get_value(init)))
-print("JSON" + json.dumps(out))
-"""
-
 _CONST = re.compile(r"\s*const\s+(?:int\s+|double\s+|bool\s+)?(\w+)\s*(?:=\s*([^;]*?))?\s*;")
 _FORMULA = re.compile(r"\s*formula\s+(\w+)\s*=\s*([^;]*?)\s*;")
 _LABEL = re.compile(r'\s*label\s+"(\w+)"\s*=\s*([^;]*?)\s*;')
 _NAME = re.compile(r'^\s*"[^"]*"\s*:\s*')
-
-
-def storm_values(model: Path, constants: str, properties: list[str]) -> list[str]:
-    arg = json.dumps({"path": str(model), "constants": constants, "properties": properties})
-    r = subprocess.run([sys.executable, "-c", _STORM, arg], capture_output=True, text=True,
-                       timeout=600)
-    for line in r.stdout.splitlines():
-        if line.startswith("JSON"):
-            return json.loads(line[4:])
-    raise RuntimeError(f"stormpy failed on {model} ({constants}):\n{r.stderr[-3000:]}")
 
 
 def expand(prop: str, text: str, values: dict, kind: str) -> str:
@@ -136,7 +105,7 @@ def fill(path: Path) -> None:
             consts = ",".join(f"{k}={format_value(v)}" for k, v in {**mc, **extra}.items())
             combos = [{**mc, **pc} for pc in sweep.property_settings()]
             props = [expand(b.text, text, c, prog.model_type) for c in combos for b in blocks]
-            vals = iter(storm_values(rf.model, consts, props))
+            vals = iter(storm_results(rf.model, consts, props))
             for c in combos:
                 for b in blocks:
                     rows[b.line].append((c, next(vals)))

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from pmc_kit.prism import ExploreOptions, info_dict, load_prism
-from stormrun import storm, storm_info
+from _storm import storm_info
 
 HERE = Path(__file__).resolve().parent
 MODELS = HERE.parents[1] / "models"
@@ -44,7 +44,7 @@ def test_counts_match_expected(path, name, exp):
     m.check()
 
 
-@storm
+@pytest.mark.storm
 @pytest.mark.parametrize("path,name,exp", ALL, ids=IDS)
 def test_counts_match_storm(path, name, exp):
     st = storm_info(path)
@@ -78,7 +78,7 @@ def test_paper_grid_layout():
     assert got == {"(x=0, y=0)": 0.9, "(x=1, y=0)": 0.05, "(x=0, y=1)": 0.05}
 
 
-@storm
+@pytest.mark.storm
 def test_constants_from_outside_match_storm(tmp_path):
     text = (MODELS / "gambler.prism").read_text().replace("const int N = 10;", "const int N;")
     f = tmp_path / "g.prism"

@@ -4,8 +4,6 @@ from __future__ import annotations
 
 import functools
 import json
-import subprocess
-import sys
 import tomllib
 from pathlib import Path
 
@@ -19,7 +17,7 @@ from pmc_kit.ltl import And, Ap, F, G, Implies, Not, Or, U, X, parse_ltl
 from pmc_kit.prism import (UnsupportedPropertyError, build_model, is_property, parse_prism,
                            parse_properties, parse_property, property_labels)
 from pmc_kit.prism.path_ltl import expr_text
-from stormrun import HAVE_STORM, storm
+from _storm import HAVE_STORMPY, storm_properties
 
 HERE = Path(__file__).resolve().parent
 MODELS = HERE.parents[1] / "models"
@@ -368,71 +366,10 @@ def _storm_texts(path: Path) -> list[str]:
 def _our_texts(path: Path) -> list[str]:
     return [t if isinstance(t, str) else t[0] for t in STORM_PROPS[path]]
 
-_STORM_CHILD = r"""
-import json, sys
-import stormpy
-job = json.loads(sys.argv[1])
-prog = stormpy.parse_prism_program(job["path"])
-props, perr = [], []
-for text in job["properties"]:
-    try:
-        props.append(stormpy.parse_properties(text, prog)[0])
-        perr.append(None)
-    except Exception as e:
-        perr.append(str(e)[:300])
-def exact_env():
-    for mod in ("stormpy", "stormpy.developer._core", "stormpy.core"):
-        try:
-            m = __import__(mod, fromlist=["x"])
-            return m.get_exact_environment()
-        except Exception:
-            pass
-    return None
-out = []
-models = {}
-it = iter(props)
-for err in perr:
-    if err is not None:
-        out.append({"error": "parse: " + err})
-        continue
-    p = next(it)
-    res = None
-    for exact in (True, False):
-        try:
-            if exact not in models:
-                models[exact] = (stormpy.build_model[stormpy.Rational](prog, props) if exact
-                                 else stormpy.build_model(prog, props))
-            m = models[exact]
-            env = exact_env() if exact else None
-            r = (stormpy.model_checking(m, p, environment=env) if env is not None
-                 else stormpy.model_checking(m, p))
-            if hasattr(r, "get_truth_values_vector"):
-                tv = r.get_truth_values_vector()
-                res = {"truth": [bool(tv[s]) for s in m.initial_states], "exact": exact}
-            else:
-                res = {"values": [float(r.get_value(s)) for s in m.initial_states],
-                       "exact": exact}
-            break
-        except Exception as e:
-            res = {"error": str(e)[:300]}
-    out.append(res)
-print("JSON" + json.dumps(out), flush=True)
-"""
-
 
 @functools.lru_cache(maxsize=None)
 def _storm_answers(path: str) -> list:
-    props = _storm_texts(Path(path))
-    try:
-        r = subprocess.run([sys.executable, "-c", _STORM_CHILD,
-                            json.dumps({"path": path, "properties": props})],
-                           capture_output=True, text=True, timeout=300)
-    except subprocess.TimeoutExpired:
-        pytest.skip(f"stormpy timed out on {path}")
-    for line in r.stdout.splitlines():
-        if line.startswith("JSON"):
-            return json.loads(line[4:])
-    raise RuntimeError(f"stormpy failed on {path} (exit {r.returncode}):\n{r.stderr[-2000:]}")
+    return storm_properties(path, _storm_texts(Path(path)), timeout=300)
 
 
 def test_enough_storm_properties():
@@ -444,7 +381,7 @@ def test_enough_storm_properties():
     assert n >= 20 and expr_atoms >= 20 and label_atoms >= 20 and bounded >= 8
 
 
-@storm
+@pytest.mark.storm
 @pytest.mark.parametrize("path,text", STORM_IDS,
                          ids=[f"{p.stem}:{t}" for p, t in STORM_IDS])
 def test_value_matches_storm(path, text):
@@ -494,7 +431,7 @@ def test_shipped_properties_files(props, model):
         assert got["B_min_20"] == pytest.approx(0.006404627603846959, abs=1e-8)
         assert got["at_most_999"] is True and got["risky"] is True
         assert got["T_for_all"] is False
-    if HAVE_STORM:
+    if HAVE_STORMPY:
         from pmc_kit.checker.storm import storm_check_prism
         ans = storm_check_prism(str(MODELS / model), [s.storm_text() for s in specs], timeout=120)
         assert ans.error is None, ans.error

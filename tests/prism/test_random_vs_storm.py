@@ -14,7 +14,7 @@ import random
 import pytest
 
 from pmc_kit.prism import info_dict, load_prism
-from stormrun import storm, storm_batch
+from _storm import storm_batch
 
 
 def random_program(rng: random.Random) -> str:
@@ -136,7 +136,7 @@ def random_program(rng: random.Random) -> str:
 N_MODELS = 120
 
 
-@storm
+@pytest.mark.storm
 def test_random_programs_match_storm(tmp_path):
     rng = random.Random(4)
     paths, ours = [], []

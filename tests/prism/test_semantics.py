@@ -8,7 +8,7 @@ import pytest
 from pmc_kit.errors import LimitExceeded, ModelError, PrismSyntaxError
 from pmc_kit.prism import (ExploreOptions, build, build_model, info_dict, load_prism, parse_constants,
                            parse_prism)
-from stormrun import storm, storm_info
+from _storm import storm_info
 
 FEATURES = {
     "zero_probability_update": """
@@ -145,7 +145,7 @@ def _write(tmp_path, name):
     return f
 
 
-@storm
+@pytest.mark.storm
 @pytest.mark.parametrize("name", sorted(FEATURES))
 def test_feature_models_match_storm(tmp_path, name):
     f = _write(tmp_path, name)

@@ -1,13 +1,15 @@
 """Every agent reaches the checker's optimum on a small MDP (verified exactly), smoke
-runs on the paper's grid, and the numpy network against torch autograd."""
+runs on the paper's grid, and the numpy network against torch autograd.  DQN and
+DIQL need torch (the rl extra); tabular Q-learning and the model-based agent do not."""
+
+import importlib
 
 import numpy as np
 import pytest
-import torch
 
 from pmc_kit.checker.ltl_check import check
 from pmc_kit.checker.policy import verify_policy
-from pmc_kit.rl import diql, dqn, model_based, qlearning
+from pmc_kit.rl import model_based, qlearning
 from pmc_kit.rl.common import translate_formula
 from pmc_kit.rl.env import ProductEnv
 from pmc_kit.rl.evaluate import Evaluator
@@ -16,19 +18,31 @@ from pmc_kit.rl.mlp import MLP, Adam
 SMALL_PMAX = 0.9  # Pmax(!c U g) on the small MDP of conftest.py
 
 SMALL_ARGS = {
-    "qlearning": (qlearning, dict(total_steps=3000, alpha=0.2)),
-    "dqn": (dqn, dict(total_steps=3000, learning_starts=100, exploration_fraction=0.4)),
-    "dqn-torch": (dqn, dict(total_steps=2000, learning_starts=100, exploration_fraction=0.4,
-                            backend="torch")),
-    "diql": (diql, dict(total_steps=3000, learning_starts=100, exploration_fraction=0.4)),
-    "model-based": (model_based, dict(total_steps=1000, replan_every=100, known_threshold=5)),
+    "qlearning": ("qlearning", dict(total_steps=3000, alpha=0.2)),
+    "dqn": ("dqn", dict(total_steps=3000, learning_starts=100, exploration_fraction=0.4)),
+    "dqn-torch": ("dqn", dict(total_steps=2000, learning_starts=100, exploration_fraction=0.4,
+                              backend="torch")),
+    "diql": ("diql", dict(total_steps=3000, learning_starts=100, exploration_fraction=0.4)),
+    "model-based": ("model_based", dict(total_steps=1000, replan_every=100, known_threshold=5)),
 }
+#: the agents whose modules import torch
+DEEP = {"dqn", "diql"}
 
 
-@pytest.mark.parametrize("name", list(SMALL_ARGS))
+def _agent(module: str):
+    return importlib.import_module(f"pmc_kit.rl.{module}")
+
+
+def _params(names, module_of):
+    """``names`` as parameters, those of the deep agents marked ``rl``."""
+    return [pytest.param(n, marks=pytest.mark.rl) if module_of(n) in DEEP else n for n in names]
+
+
+@pytest.mark.parametrize("name", _params(SMALL_ARGS, lambda n: SMALL_ARGS[n][0]))
 def test_agent_reaches_optimum_on_small_mdp(small, name):
     m, phi, dra = small
-    mod, kw = SMALL_ARGS[name]
+    module, kw = SMALL_ARGS[name]
+    mod = _agent(module)
     env = ProductEnv(m, dra, max_steps=50)
     ev = Evaluator(env, phi)
     assert ev.prob_opt == pytest.approx(SMALL_PMAX, abs=1e-9)
@@ -75,12 +89,14 @@ def test_evaluator_optimum_table_is_optimal(grid10):
     assert e.bounded <= e.bounded_opt + 1e-12 and e.ret <= e.ret_opt + 1e-9
 
 
-@pytest.mark.parametrize("mod", [qlearning, dqn, diql, model_based])
-def test_smoke_300_steps_on_paper_grid(grid10, mod):
+@pytest.mark.parametrize("module", _params(["qlearning", "dqn", "diql", "model_based"],
+                                            lambda n: n))
+def test_smoke_300_steps_on_paper_grid(grid10, module):
+    mod = _agent(module)
     phi, dra = translate_formula("F(A & F(B & F T)) & G F A & G F B & G !C")
     env = ProductEnv(grid10, dra)
     ev = Evaluator(env, phi)
-    kw = {"learning_starts": 50} if mod in (dqn, diql) else {}
+    kw = {"learning_starts": 50} if module in DEEP else {}
     res = mod.train(env, mod.Args(total_steps=300, seed=3, **kw), evaluator=ev, eval_every=100)
     assert [r["step"] for r in res.curve] == [0, 100, 200, 300]
     assert res.table.shape == (env.n, env.Q)
@@ -89,7 +105,9 @@ def test_smoke_300_steps_on_paper_grid(grid10, mod):
     assert all(0 <= r["bounded"] <= r["bounded_opt"] + 1e-12 for r in res.curve)
 
 
+@pytest.mark.rl
 def test_numpy_mlp_gradient_matches_torch():
+    import torch
     rng = np.random.default_rng(0)
     d, k, B = 13, 4, 32
     net = MLP((d, 16, 16, k), rng)
@@ -113,7 +131,9 @@ def test_numpy_mlp_gradient_matches_torch():
     np.testing.assert_allclose(net(X), out.detach().numpy(), rtol=1e-5, atol=1e-6)
 
 
+@pytest.mark.rl
 def test_numpy_adam_matches_torch():
+    import torch
     rng = np.random.default_rng(1)
     p = rng.standard_normal(50).astype(np.float32)
     tp = torch.nn.Parameter(torch.from_numpy(p.copy()))
@@ -161,7 +181,9 @@ def test_model_based_accept_objective_on_paper_task(grid10):
     assert e.ret > 0
 
 
+@pytest.mark.rl
 def test_diql_with_sensor_radius_smoke(grid10):
+    from pmc_kit.rl import diql
     phi, dra = translate_formula("F(A & F T)")
     env = ProductEnv(grid10, dra)
     res = diql.train(env, diql.Args(total_steps=300, learning_starts=50, radius=4, seed=0,

@@ -11,7 +11,9 @@ ROOT = Path(__file__).resolve().parents[2]
 TASK = "!C U (A & (!C U T))"
 
 
-@pytest.mark.parametrize("method", ["diql", "dqn", "qlearning", "model-based"])
+@pytest.mark.parametrize("method", [pytest.param("diql", marks=pytest.mark.rl),
+                                    pytest.param("dqn", marks=pytest.mark.rl),
+                                    "qlearning", "model-based"])
 def test_learn_then_verify(tmp_path, method):
     pol = tmp_path / "policy.json"
     r = subprocess.run([sys.executable, "-m", "pmc_kit.cli", "learn", "models/grid10.prism", TASK,
@@ -28,6 +30,7 @@ def test_learn_then_verify(tmp_path, method):
     assert 0.99 < d["optimum"] < 1
 
 
+@pytest.mark.rl
 def test_experiment_command(tmp_path):
     cfg = tmp_path / "tiny.toml"
     cfg.write_text(f'''name = "tiny"

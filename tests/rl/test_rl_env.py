@@ -1,7 +1,6 @@
 """The product environment: Gymnasium's checker, CheckRabin rewards, encodings."""
 
 import pytest
-from gymnasium.utils.env_checker import check_env
 
 from pmc_kit.automata.dra import DRA
 from pmc_kit.rl.common import translate_formula
@@ -10,7 +9,9 @@ from pmc_kit.rl.env import ProductEnv, RewardConfig, dra_state_kinds
 PAPER = "F(A & F(B & F T)) & G F A & G F B & G !C"
 
 
+@pytest.mark.rl
 def test_env_passes_gymnasium_checker(small, grid10):
+    from gymnasium.utils.env_checker import check_env
     m, phi, dra = small
     check_env(ProductEnv(m, dra), skip_render_check=True)
     _, dra2 = translate_formula(PAPER)
@@ -35,6 +36,7 @@ def test_rabin_fin_states_are_not_rejecting():
     assert not rej.any()
 
 
+@pytest.mark.rl  # observation_space is gymnasium's
 def test_check_rabin_rewards_and_termination(small):
     m, phi, dra = small
     env = ProductEnv(m, dra, reward=RewardConfig(accept=7.0, reject=-5.0, step=-0.5))

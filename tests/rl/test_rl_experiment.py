@@ -28,6 +28,7 @@ def _config(tmp_path, **over):
     return p
 
 
+@pytest.mark.rl
 def test_run_experiment_in_processes_writes_files_and_pngs(tmp_path, capsys):
     cfg = _config(tmp_path)
     agg = run_experiment(cfg, out_dir=tmp_path / "out", workers=2, progress=True)
@@ -48,6 +49,7 @@ def test_run_experiment_in_processes_writes_files_and_pngs(tmp_path, capsys):
     assert "runs]" in capsys.readouterr().err
 
 
+@pytest.mark.rl  # the plots need matplotlib
 def test_run_experiment_serial_two_seeds(tmp_path):
     cfg = _config(tmp_path, methods=["qlearning"], seeds=[0, 1])
     agg = run_experiment(cfg, out_dir=tmp_path / "o", backend="serial", progress=False)
@@ -55,6 +57,7 @@ def test_run_experiment_serial_two_seeds(tmp_path):
     assert e["runs"] == 2 and e["steps_to_95_prob"]["of"] == 2
 
 
+@pytest.mark.rl  # the plots need matplotlib
 def test_ray_backend_missing_or_working(tmp_path):
     try:
         import ray  # noqa: F401
@@ -68,6 +71,7 @@ def test_ray_backend_missing_or_working(tmp_path):
     assert agg["methods"]["qlearning"]["runs"] == 1
 
 
+@pytest.mark.rl  # hyperparameters of dqn are checked once torch is there
 def test_config_errors(tmp_path):
     p = tmp_path / "bad.toml"
     p.write_text('model = "nope.prism"\nformula = "F T"\nmethods = ["dqn"]\nsteps = 10\n')
@@ -88,7 +92,7 @@ def test_shipped_configs_load():
         assert Path(cfg["model"]).exists() and cfg["methods"]
 
 
-@pytest.mark.parametrize("method", ["qlearning", "diql"])
+@pytest.mark.parametrize("method", ["qlearning", pytest.param("diql", marks=pytest.mark.rl)])
 def test_learn_writes_a_policy_the_checker_reads(tmp_path, method):
     out = tmp_path / "policy.json"
     hyper = {"learning_starts": 50} if method == "diql" else None

@@ -6,9 +6,15 @@ import pytest
 from pmc_kit.checker.pmc import PMCExpert, build_rpa, synthesize
 from pmc_kit.explicit.ts import TransitionSystem
 from pmc_kit.rl.common import translate_formula
-from pmc_kit.rl.diql import pmc_initialise
 from pmc_kit.rl.env import ProductEnv
 from pmc_kit.rl.sensing import Sensor
+
+pytestmark = pytest.mark.rl  # pmc_initialise lives in the DIQL agent, which needs torch
+
+
+def pmc_initialise(*args, **kw):
+    from pmc_kit.rl.diql import pmc_initialise as initialise
+    return initialise(*args, **kw)
 
 
 @pytest.mark.parametrize("formula", ["F(A & F T)", "F(B & F(A & F T))"])
