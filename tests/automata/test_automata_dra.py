@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from pmc_kit.automata import DRA
-from automata_randgen import random_lasso
+from _randgen import random_lasso
 
 
 def gf_a():

@@ -5,7 +5,7 @@ import pytest
 from pmc_kit.automata import DRA, NBA, parse_hoa, to_dot, to_hoa, translate, translate_nba
 from pmc_kit.automata.hoa import read_hoa
 from pmc_kit.errors import HoaSyntaxError, UnsupportedError
-from automata_randgen import random_lasso
+from _randgen import random_lasso
 
 
 def same_language(x, y, aps, rng, n=80):

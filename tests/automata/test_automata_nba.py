@@ -5,7 +5,7 @@ import pytest
 from pmc_kit.automata import NBA, ltl_to_tgba
 from pmc_kit.automata.alphabet import ap_guard, full_guard, guard_cubes, guard_letters
 from pmc_kit.ltl import holds, parse_ltl
-from automata_randgen import random_formula, random_lasso, random_nba
+from _randgen import random_formula, random_lasso, random_nba
 
 
 def test_guards():

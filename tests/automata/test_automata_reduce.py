@@ -9,7 +9,7 @@ import pytest
 from pmc_kit.automata import DRA, translate
 from pmc_kit.automata.reduce import equivalent, inclusion_matrix, merge_equivalent_states
 from pmc_kit.ltl import holds, parse_ltl
-from automata_randgen import random_lasso
+from _randgen import random_lasso
 
 
 def random_dra(rng, k, n, p, init=0):

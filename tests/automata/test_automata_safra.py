@@ -11,7 +11,7 @@ from pmc_kit.automata.safra import safra
 from pmc_kit.automata.translate import determinize
 from pmc_kit.errors import LimitExceeded
 from pmc_kit.ltl import holds
-from automata_randgen import random_formula, random_lasso, random_nba
+from _randgen import random_formula, random_lasso, random_nba
 
 
 def fg_a():

@@ -9,7 +9,7 @@ from pmc_kit.automata import (dra_complement, dra_intersection, dra_union, parse
 from pmc_kit.automata.shortcuts import fg_disjunction, gf_conjunction, match
 from pmc_kit.errors import LimitExceeded
 from pmc_kit.ltl import holds, parse_ltl
-from automata_randgen import random_formula, random_lasso
+from _randgen import random_formula, random_lasso
 
 # as in tests/automata/conftest.py (not imported from there: with several test
 # folders on the command line, "conftest" may name another folder's conftest)

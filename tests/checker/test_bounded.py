@@ -19,7 +19,7 @@ from pmc_kit.errors import ModelError
 from pmc_kit.explicit import SparseMDP
 from pmc_kit.prism import build_model, parse_prism, parse_properties, property_labels
 from _storm import storm_values
-from randmodels import random_model, to_prism_text
+from _randmodels import random_model, to_prism_text
 
 MODELS = Path(__file__).resolve().parents[2] / "models"
 

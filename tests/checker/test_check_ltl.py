@@ -13,7 +13,7 @@ from pmc_kit.errors import ModelError
 from pmc_kit.explicit import SparseMDP
 from pmc_kit.ltl import Not, holds, parse_ltl, to_prism
 from pmc_kit.ltl.randltl import random_formula
-from randmodels import APS, random_model, to_prism_text
+from _randmodels import APS, random_model, to_prism_text
 
 
 def chain(labels, succ, init=0):

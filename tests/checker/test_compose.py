@@ -19,7 +19,7 @@ from pmc_kit.checker.policy import FiniteMemoryPolicy, read_policy, verify_polic
 from pmc_kit.explicit import SparseMDP
 from pmc_kit.ltl import Not, holds
 from pmc_kit.ltl.randltl import random_formula
-from randmodels import APS, random_model
+from _randmodels import APS, random_model
 
 _AUT: dict = {}
 

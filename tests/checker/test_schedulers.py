@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from _checker_models import exact_lex_opt, exact_scheduler_value_steps
-from randmodels import APS, random_model
+from _randmodels import APS, random_model
 from pmc_kit.checker import ssp
 from pmc_kit.checker.dtmc import induced_dtmc, scheduler_reach
 from pmc_kit.checker.graph import structure

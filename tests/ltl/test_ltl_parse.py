@@ -3,7 +3,7 @@ from hypothesis import given, settings
 
 from pmc_kit.ltl import (FALSE, TRUE, And, Ap, Equiv, F, G, Implies, M, Not, Or, R, U, W, X,
                          Xor, parse_ltl, to_latex, to_prism, to_spot)
-from strategies import formulas
+from _strategies import formulas
 
 a, b, c = Ap("a"), Ap("b"), Ap("c")
 

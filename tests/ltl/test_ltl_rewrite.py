@@ -11,7 +11,7 @@ from pmc_kit.ltl.randltl import random_formula, random_lasso
 from pmc_kit.ltl.rewrite import (is_eventual, is_suspendable, is_syntactic_guarantee,
                                  is_syntactic_safety, is_universal)
 from pmc_kit.ltl.semantics import truth_vector
-from strategies import formulas, lassos
+from _strategies import formulas, lassos
 
 NNF_OPS = {"tt", "ff", "ap", "!", "&", "|", "X", "F", "G", "U", "R", "W", "M"}
 

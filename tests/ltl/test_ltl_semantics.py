@@ -10,7 +10,7 @@ from hypothesis import given, settings
 
 from pmc_kit.ltl import holds, parse_ltl
 from pmc_kit.ltl.semantics import truth_vector
-from strategies import formulas, lassos
+from _strategies import formulas, lassos
 
 E = frozenset()
 A = frozenset({"a"})

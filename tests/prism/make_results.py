@@ -20,7 +20,7 @@ from pathlib import Path
 HERE = Path(__file__).resolve().parent
 sys.path[:0] = [str(HERE), str(HERE.parent)]
 from _storm import storm_results  # noqa: E402
-from resultfiles import read  # noqa: E402
+from _resultfiles import read  # noqa: E402
 
 from pmc_kit.prism import constant_sweep, parse_prism  # noqa: E402
 from pmc_kit.prism.ast import Constant  # noqa: E402

@@ -6,7 +6,7 @@ checked for every combination of values and compared with its RESULT line (Storm
 exact values, written by tests/prism/make_results.py, or ``Error``: the property
 must be refused with a PmcKitError).  Each property is checked on its own, with
 the file's definitions, so that only the constants it uses need values.  The file
-format is described in tests/prism/resultfiles.py.
+format is described in tests/prism/_resultfiles.py.
 """
 
 from __future__ import annotations
@@ -22,7 +22,7 @@ from pmc_kit.prism.ast import Constant
 from pmc_kit.prism.parse import parse_properties_raw
 from pmc_kit.prism.property_ast import RawProperty
 from pmc_kit.prism.props import specs_from_raw
-from resultfiles import parse_value, read
+from _resultfiles import parse_value, read
 
 RESULTS = Path(__file__).resolve().parent / "results"
 FILES = sorted(RESULTS.glob("*.props"))
