@@ -54,7 +54,7 @@ def storm_results(tmp_path_factory):
         job["props"] = DTMC_PROPS if dtmc else MDP_PROPS
         jobs.append(job)
     try:
-        res = run_storm(jobs, d, timeout=240)
+        res = run_storm(jobs, timeout=240)
     except StormCrash as e:  # crash or timeout of the external tool, not of pmc_kit
         pytest.skip(f"stormpy run failed: {e}")
     return models, res

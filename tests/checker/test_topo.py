@@ -272,7 +272,7 @@ def test_topological_vs_storm_exact(tmp_path):
         job["props"] = props
         jobs.append(job)
     try:
-        res = run_storm(jobs, str(tmp_path), timeout=240)
+        res = run_storm(jobs, timeout=240)
     except StormCrash as e:
         pytest.skip(f"stormpy run failed: {e}")
     old = topo.PI_MIN_GROUPS
