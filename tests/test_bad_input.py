@@ -394,6 +394,12 @@ ROWS = [
 
 _IDS = [r[0] for r in ROWS]
 assert len(set(_IDS)) == len(_IDS), "row ids must be unique"
+#: rows that get past the experiment's check for matplotlib (the plots) to the model
+PLOTTING = {"config-model-utf8", "config-model-syntax", "config-model-dtmc",
+            "config-formula-label"}
+assert PLOTTING <= set(_IDS)
+_PARAMS = [pytest.param(*r[1:], id=r[0], marks=pytest.mark.rl) if r[0] in PLOTTING
+           else pytest.param(*r[1:], id=r[0]) for r in ROWS]
 
 
 @pytest.fixture
@@ -412,7 +418,7 @@ def _tree(folder: Path) -> set[str]:
     return {p.relative_to(folder).as_posix() for p in folder.rglob("*")}
 
 
-@pytest.mark.parametrize("args, files, fragment, where", [r[1:] for r in ROWS], ids=_IDS)
+@pytest.mark.parametrize("args, files, fragment, where", _PARAMS)
 def test_bad_input(tmp_path, monkeypatch, read_only, args, files, fragment, where):
     for name, content in {**BASE, **files}.items():
         p = tmp_path / name

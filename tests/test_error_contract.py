@@ -124,6 +124,7 @@ def test_no_progress_when_stderr_is_not_a_terminal(monkeypatch):
     assert r.exit_code == 0 and r.stderr.count("step ") == 5  # steps 0, 50, ..., 200
 
 
+@pytest.mark.rl  # the experiment's plots need matplotlib
 def test_experiment_prints_no_progress_under_the_runner(tmp_path):
     cfg = tmp_path / "c.toml"
     cfg.write_text(f'name = "tiny"\nmodel = "{GRID}"\nformula = "F T"\nmethods = ["qlearning"]\n'
@@ -140,6 +141,7 @@ def test_translate_progress_is_off_under_the_runner():
 
 
 # -- experiments leave no empty folders ---------------------------------------------------------
+@pytest.mark.rl  # the experiment's plots need matplotlib
 def test_a_failed_experiment_removes_the_folders_it_created(tmp_path, monkeypatch):
     from pmc_kit.rl import experiment
     cfg = tmp_path / "c.toml"
