@@ -124,6 +124,7 @@ def test_no_progress_when_stderr_is_not_a_terminal(monkeypatch):
     assert r.exit_code == 0 and r.stderr.count("step ") == 5  # steps 0, 50, ..., 200
 
 
+@pytest.mark.rl  # the experiment's plots need matplotlib
 def test_experiment_prints_no_progress_under_the_runner(tmp_path):
     cfg = tmp_path / "c.toml"
     cfg.write_text(f'name = "tiny"\nmodel = "{GRID}"\nformula = "F T"\nmethods = ["qlearning"]\n'
@@ -140,6 +141,7 @@ def test_translate_progress_is_off_under_the_runner():
 
 
 # -- experiments leave no empty folders ---------------------------------------------------------
+@pytest.mark.rl  # the experiment's plots need matplotlib
 def test_a_failed_experiment_removes_the_folders_it_created(tmp_path, monkeypatch):
     from pmc_kit.rl import experiment
     cfg = tmp_path / "c.toml"
@@ -261,9 +263,6 @@ def test_settle_compares_with_the_exact_value():
 
 @pytest.mark.storm
 def test_storm_exact_mode_on_the_grid(tmp_path):
-    from pmc_kit.checker.storm import have_stormpy
-    if not have_stormpy():
-        pytest.skip("stormpy is not installed")
     r = run("check", GRID, "!C U (A & (!C U T))", "--storm", "--json")
     assert r.exit_code == 0, r.output
     d = json.loads(r.stdout)
@@ -281,10 +280,8 @@ def test_storm_exact_mode_on_a_symmetric_walk(via):
     """A symmetric random walk from the middle reaches the top with probability exactly
     1/2; Storm's default engine stops 2.6e-7 away from it."""
     from pmc_kit.checker.ltl_check import check
-    from pmc_kit.checker.storm import cross_check, have_stormpy
+    from pmc_kit.checker.storm import cross_check
     from pmc_kit.prism import load_prism
-    if not have_stormpy():
-        pytest.skip("stormpy is not installed")
     path = str(ROOT / "models" / "random_walk.prism")
     res = check(load_prism(path), "F goal")  # N = 20
     kw = {"prism_path": path, "prop": 'P=? [ F "goal" ]'} if via == "prism" else {}

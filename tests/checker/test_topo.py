@@ -247,10 +247,8 @@ def test_topological_vs_storm_exact(tmp_path):
     """Medium random MDPs (30..300 states) and layered ones vs Storm's exact engine."""
     import os
 
-    from _checker_models import StormCrash, have_stormpy, run_storm, to_storm_files
+    from _storm import StormCrash, run_storm, to_storm_files
 
-    if not have_stormpy():
-        pytest.skip("stormpy is not installed")
     rng = np.random.default_rng(77)
     models = []
     for i in range(12):
@@ -274,7 +272,7 @@ def test_topological_vs_storm_exact(tmp_path):
         job["props"] = props
         jobs.append(job)
     try:
-        res = run_storm(jobs, str(tmp_path), timeout=240)
+        res = run_storm(jobs, timeout=240)
     except StormCrash as e:
         pytest.skip(f"stormpy run failed: {e}")
     old = topo.PI_MIN_GROUPS
