@@ -104,7 +104,7 @@ def run(model: SparseMDP, precision: float) -> None:
     print(f"  states {model.num_states:,}  choices {model.num_choices:,}  "
           f"transitions {model.num_transitions:,}")
     T = model.labels["target"]
-    timed("structure (cached indices)", lambda: structure(model).rev_ptr)
+    timed("structure (cached indices)", lambda: structure(model).reverse_start)
     k, _ = timed("SCCs", lambda: scc(model))
     print(f"    {k:,} SCCs")
     dec = timed("MEC decomposition", lambda: mec_decomposition(model))

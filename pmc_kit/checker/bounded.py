@@ -67,7 +67,7 @@ from .bounded_phase import (Phase, Recorder, bounded_of, early_stop_for, operand
                             phases_of, run_phase, state_formula_mask, tail_values)
 from .bounded_stop import EarlyStop, Rounding, U_DOUBLE, widen
 from .bounded_kernel import gamma
-from .graph import structure
+from .structure import structure
 from .reach import DEFAULT_PRECISION, SOUND_METHODS, reach_prob
 from .step_scheduler import StepScheduler
 
@@ -152,7 +152,7 @@ def check_bounded(model, prop, *, maximize: bool = True,
     t_start = time.perf_counter()
     bp = bounded_of(prop)
     S = structure(model)
-    n = S.n
+    n = S.num_states
     is_dtmc = model.kind == "dtmc"
     opt = bool(maximize) != bool(bp.negated) if not is_dtmc else True
     left, right = operand_masks(model, bp, labels)
@@ -184,7 +184,7 @@ def check_bounded(model, prop, *, maximize: bool = True,
     sched = rec.scheduler(S, bp.horizon) if rec is not None else None
     if scheduler and is_dtmc:
         sched = StepScheduler.from_events(n, np.zeros(n, np.int64), np.arange(n),
-                                          S.rg[:-1], bp.horizon)
+                                          S.row_group_start[:-1], bp.horizon)
     seconds["total"] = time.perf_counter() - t_start
     return BoundedResult(value=float(iv.min()), value_max=float(iv.max()), initial_values=iv,
                          lower=lower, upper=upper, bound=max(0.0, (upper - lower) / 2),
@@ -267,7 +267,7 @@ def verify_step_scheduler(model, prop, scheduler: StepScheduler, *,
     bp = bounded_of(prop)
     scheduler.check(model)
     S = structure(model)
-    n = S.n
+    n = S.num_states
     left, right = operand_masks(model, bp, labels)
     switches = scheduler.switch_steps()
     phases, top_one = phases_of(n, bp, left, right)

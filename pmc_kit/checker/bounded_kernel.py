@@ -34,7 +34,7 @@ from __future__ import annotations
 import numpy as np
 import scipy.sparse as sp
 
-from .graph import choices_of_states
+from .structure import choices_of_states
 
 __all__ = ["StepKernel", "gamma"]
 
@@ -61,14 +61,14 @@ class StepKernel:
                  layout: str | None = None):
         act = np.asarray(act, np.int64)
         na = len(act)
-        counts = (S.rg[act + 1] - S.rg[act]).astype(np.int64)
+        counts = (S.row_group_start[act + 1] - S.row_group_start[act]).astype(np.int64)
         total = int(counts.sum())
         k = int(counts.max()) if na else 1
         self.act = act
         self.na = na
         self.counts = counts
         self.maximize = bool(maximize)
-        self.rg_act = S.rg[act]
+        self.rg_act = S.row_group_start[act]
         if layout not in (None, "layers", "groups"):
             raise ValueError(f"layout: got {layout!r}, expected 'layers' or 'groups'")
         if k == 1:

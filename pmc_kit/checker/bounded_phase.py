@@ -18,7 +18,7 @@ import numpy as np
 from ..errors import ModelError
 from .bounded_kernel import StepKernel, gamma
 from .bounded_stop import U_DOUBLE, U_LONG, EarlyStop, Rounding
-from .graph import exists_reach
+from .search import exists_reach
 from .reach import SOUND_METHODS, reach_prob
 from .step_scheduler import StepScheduler
 
@@ -190,8 +190,8 @@ class Recorder:
     def scheduler(self, S, bound: int) -> StepScheduler:
         cur = self.cur.copy()
         unset = cur < 0
-        cur[unset] = S.rg[:-1][unset]
-        n = S.n
+        cur[unset] = S.row_group_start[:-1][unset]
+        n = S.num_states
         # in time order: the decisions from step 0, then the switches (recorded backwards)
         ts = [np.zeros(n, np.int64)] + self.t[::-1]
         ss = [np.arange(n, dtype=np.int64)] + self.s[::-1]

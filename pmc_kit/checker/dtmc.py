@@ -12,7 +12,8 @@ import numpy as np
 
 from ..errors import ModelError
 from ..explicit.mdp import SparseMDP
-from .graph import bottom_sccs, concat_ranges, structure
+from .scc import bottom_sccs
+from .structure import concat_ranges, structure
 from .reach import ReachResult, bounded_reach, expected_reward, reach_prob
 
 __all__ = ["induced_dtmc", "dtmc_reach", "scheduler_reach", "scheduler_bounded_reach",
@@ -21,13 +22,13 @@ __all__ = ["induced_dtmc", "dtmc_reach", "scheduler_reach", "scheduler_bounded_r
 
 def _check_scheduler(S, scheduler) -> np.ndarray:
     sched = np.asarray(scheduler, dtype=np.int64)
-    if sched.shape != (S.n,):
-        raise ModelError(f"a scheduler needs one choice per state ({S.n}), got shape {sched.shape}")
-    bad = (sched < S.rg[:-1]) | (sched >= S.rg[1:])
+    if sched.shape != (S.num_states,):
+        raise ModelError(f"a scheduler needs one choice per state ({S.num_states}), got shape {sched.shape}")
+    bad = (sched < S.row_group_start[:-1]) | (sched >= S.row_group_start[1:])
     if bad.any():
         s = int(np.argmax(bad))
         raise ModelError(f"scheduler picks choice {int(sched[s])} in state {s}, which has choices "
-                         f"{int(S.rg[s])}..{int(S.rg[s + 1]) - 1}")
+                         f"{int(S.row_group_start[s])}..{int(S.row_group_start[s + 1]) - 1}")
     return sched
 
 
@@ -38,18 +39,18 @@ def induced_dtmc(model, scheduler) -> SparseMDP:
     """
     S = structure(model)
     sched = _check_scheduler(S, scheduler)
-    lo, hi = S.rs[sched], S.rs[sched + 1]
+    lo, hi = S.row_start[sched], S.row_start[sched + 1]
     entries = concat_ranges(lo, hi)
-    row_start = np.zeros(S.n + 1, np.int64)
+    row_start = np.zeros(S.num_states + 1, np.int64)
     np.cumsum(hi - lo, out=row_start[1:])
     ca = getattr(model, "choice_action", None)
     names = getattr(model, "action_names", ("",))
     return SparseMDP(
-        row_group_start=np.arange(S.n + 1, dtype=np.int64),
+        row_group_start=np.arange(S.num_states + 1, dtype=np.int64),
         row_start=row_start,
         col=S.col[entries],
         prob=S.prob[entries],
-        choice_action=(np.asarray(ca)[sched] if ca is not None else np.zeros(S.n, np.int32)),
+        choice_action=(np.asarray(ca)[sched] if ca is not None else np.zeros(S.num_states, np.int32)),
         action_names=names if ca is not None else ("",),
         labels=dict(getattr(model, "labels", {})),
         initial=getattr(model, "initial", np.zeros(1, np.int32)),

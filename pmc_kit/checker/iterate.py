@@ -18,8 +18,9 @@ import numpy as np
 
 from ..errors import LimitExceeded
 from .exact import ConvergenceWatch, solve_quotient
-from .graph import choices_of_states
+from .structure import choices_of_states
 from .mec import mec_decomposition
+from .options import SolverOptions
 from .policyiter import compact_matrix, group_offsets
 from .topo import topological_bounds
 
@@ -34,12 +35,12 @@ def quotient(S, ms: np.ndarray, one: np.ndarray, maximize: bool, collapse: bool)
     kept (sorted by group, group ``g`` owning rows ``offs[g]:offs[g+1]``) with the
     constant columns folded into ``b``.
     """
-    n = S.n
+    n = S.num_states
     chs = choices_of_states(S, ms)
     cst = S.choice_state[chs]
     group = np.full(n, -1, np.int64)
     dec = None
-    if maximize and collapse and S.c != S.n:  # a DTMC has no end component among them
+    if maximize and collapse and S.num_choices != S.num_states:  # a DTMC has no end component among them
         maybe = np.zeros(n, bool)
         maybe[ms] = True
         dec = mec_decomposition(S, state_mask=maybe)
@@ -68,11 +69,11 @@ def quotient(S, ms: np.ndarray, one: np.ndarray, maximize: bool, collapse: bool)
 
 
 def topological_iteration(S, ms: np.ndarray, one: np.ndarray, maximize: bool,
-                          precision: float, max_iterations: int, fallback: bool = False):
+                          options: SolverOptions, fallback: bool = False):
     """Topological sound iteration (:mod:`.topo`); returns ``(lower, upper, iters, bound,
     note)``.  With ``fallback`` a level whose iteration stalls or converges too slowly is
     solved exactly (:func:`.exact.solve_quotient`); ``note`` then says so (else ``None``)."""
-    lower = np.zeros(S.n)
+    lower = np.zeros(S.num_states)
     lower[one] = 1.0
     upper = lower.copy()
     if ms.size == 0:
@@ -80,12 +81,12 @@ def topological_iteration(S, ms: np.ndarray, one: np.ndarray, maximize: bool,
     group, B, b, offs, _ = quotient(S, ms, one, maximize, True)
     st: dict = {}
     try:
-        lo, up, it, bound = topological_bounds(B, b, offs, maximize, precision, max_iterations,
-                                               stats=st, exact=fallback)
+        lo, up, it, bound = topological_bounds(B, b, offs, maximize, options, stats=st,
+                                               exact=fallback)
     except LimitExceeded:
         # a level stalled in floating point below its (tighter) share of the precision:
         # plain optimistic interval iteration on the whole quotient decides
-        return interval_iteration(S, ms, one, maximize, True, precision, max_iterations,
+        return interval_iteration(S, ms, one, maximize, options, collapse=True,
                                   optimistic=True)
     note = None
     if st.get("exact"):
@@ -98,8 +99,8 @@ def topological_iteration(S, ms: np.ndarray, one: np.ndarray, maximize: bool,
     return lower, upper, it, bound, note
 
 
-def interval_iteration(S, ms: np.ndarray, one: np.ndarray, maximize: bool, collapse: bool,
-                       precision: float, max_iterations: int, optimistic: bool = False,
+def interval_iteration(S, ms: np.ndarray, one: np.ndarray, maximize: bool,
+                       options: SolverOptions, *, collapse: bool, optimistic: bool = False,
                        fallback: bool = False):
     """Interval iteration on the undecided states ``ms``; returns ``(lower, upper, iters,
     bound, note)``.
@@ -109,9 +110,11 @@ def interval_iteration(S, ms: np.ndarray, one: np.ndarray, maximize: bool, colla
     raises :class:`LimitExceeded`, or with ``fallback`` solves the quotient exactly
     (:func:`.exact.solve_quotient`, checked against the bounds reached): then
     ``lower == upper`` is that solution, ``bound`` is ``nan`` and ``note`` is ``(solver,
-    reason)``; otherwise ``note`` is ``None``.
+    reason)``; otherwise ``note`` is ``None``.  ``options`` gives ``precision`` and
+    ``max_iterations``; ``collapse``: collapse the MECs for ``Pmax``.
     """
-    n = S.n
+    precision, max_iterations = options.precision, options.max_iterations
+    n = S.num_states
     lower = np.zeros(n)
     lower[one] = 1.0
     upper = lower.copy()

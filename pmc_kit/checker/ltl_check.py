@@ -7,9 +7,10 @@ For an MDP ``M`` and a formula ``phi`` with DRA ``A`` ([BK08, sect. 10.6.4]):
    states outside ``Fin_i`` into maximal end components and keep those that contain
    an ``Inf_i`` state: these are the *accepting* end components, and a scheduler
    can stay in one forever while visiting ``Inf_i`` infinitely often;
-3. ``Pmax(phi)`` is the maximal probability of reaching their union, computed by
-   optimistic or interval iteration with a guaranteed absolute bound (or exactly by policy iteration);
-   ``Pmin(phi) = 1 - Pmax(!phi)``.
+3. ``Pmax(phi)`` is the maximal probability of reaching their union (:mod:`.reach`),
+   by default by topological sound iteration with a guaranteed absolute bound (or by
+   optimistic or interval iteration, or exactly by policy iteration:
+   :class:`~.options.SolverOptions`); ``Pmin(phi) = 1 - Pmax(!phi)``.
 
 For a DTMC the accepting components are the bottom SCCs that avoid ``Fin_i`` and
 meet ``Inf_i`` for some ``i``, and the reachability is solved the same way.
@@ -29,23 +30,22 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass, field
-from typing import Literal, Mapping
+from typing import Mapping
 
 import numpy as np
 
 from .._arrays import unique
 from ..automata.emptiness import accepting_cycle_states
 from ..explicit.mdp import SparseMDP
-from .graph import bottom_sccs, structure
+from .scc import bottom_sccs
+from .structure import structure
 from .mec import mec_decomposition
 from .product import Product, build_product
-from .reach import DEFAULT_PRECISION, ReachResult, reach_prob
+from .options import DTMC_METHOD, METHODS, Method, SolverOptions, solver_options
+from .reach import ReachResult, reach_prob
 from .schedulers import component_stay_choices
 
 __all__ = ["CheckResult", "check", "accepting_components", "Method", "METHODS"]
-
-Method = Literal["topological", "optimistic", "interval", "policy"]
-METHODS = ("topological", "optimistic", "interval", "policy")
 
 
 @dataclass(eq=False)
@@ -174,7 +174,7 @@ def _components(product: Product):
             closed = np.ones(k, bool)
             if k:
                 src = S.entry_state
-                leave = (lab[src] >= 0) & (lab[S.gcol] != lab[src])
+                leave = (lab[src] >= 0) & (lab[S.graph_col] != lab[src])
                 closed[unique(lab[src[leave]])] = False
             member = lab
         else:
@@ -199,8 +199,8 @@ def _components(product: Product):
 def _stay_choices(product: Product, parts) -> np.ndarray:
     """The stay choice of every accepting state (see :func:`accepting_components`)."""
     S = structure(product.mdp)
-    stay = np.full(S.n, -1, np.int32)
-    done = np.zeros(S.n, bool)
+    stay = np.full(S.num_states, -1, np.int32)
+    done = np.zeros(S.num_states, bool)
     for in_acc, choice_mask, inf in parts:
         # a state in components of several pairs keeps the choice of the first pair: that
         # choice never leaves the first pair's component, so the run stays accepting
@@ -216,9 +216,10 @@ def _translate(formula):
     return translate(formula)
 
 
-def check(model: SparseMDP, formula, *, maximize: bool = True, method: Method = "topological",
-          precision: float = DEFAULT_PRECISION, scheduler: bool = True,
-          labels: Mapping[str, np.ndarray] | None = None, dra=None) -> CheckResult:
+def check(model: SparseMDP, formula, *, maximize: bool = True, method: Method | None = None,
+          precision: float | None = None, scheduler: bool = True,
+          labels: Mapping[str, np.ndarray] | None = None, dra=None,
+          options: SolverOptions | None = None) -> CheckResult:
     """``Pmax`` or ``Pmin`` of an LTL formula on an MDP, or its probability on a DTMC.
 
     Parameters
@@ -228,6 +229,9 @@ def check(model: SparseMDP, formula, *, maximize: bool = True, method: Method = 
         LTL over the model's label names (Spot syntax when a string).
     maximize : bool
         ``Pmax`` (default) or ``Pmin``; ignored for DTMCs.
+    options : SolverOptions, optional
+        The solver settings (:class:`~.options.SolverOptions`); ``method`` and
+        ``precision`` (default ``1e-10``) override its fields.
     method : ``"topological"`` (default), ``"optimistic"``, ``"interval"`` or ``"policy"``
         The first three return sound bounds within ``precision``: topological iteration
         solves the SCCs of the MEC quotient in reverse topological order with lower and
@@ -261,8 +265,9 @@ def check(model: SparseMDP, formula, *, maximize: bool = True, method: Method = 
     """
     from ..ltl import Formula, Not, parse_ltl
 
-    if method not in METHODS:
-        raise ValueError(f"method: got {method!r}, expected one of {METHODS}")
+    opts = solver_options(options, method=method, precision=precision)
+    if opts.method not in METHODS:
+        raise ValueError(f"method: got {opts.method!r}, expected one of {METHODS}")
     phi = parse_ltl(formula) if isinstance(formula, str) else formula
     if not isinstance(phi, Formula):
         raise TypeError(f"check(): expected a formula or a string, got {type(formula).__name__}")
@@ -285,15 +290,16 @@ def check(model: SparseMDP, formula, *, maximize: bool = True, method: Method = 
     acc, count, parts = _components(prod)
     seconds["mec"] = time.perf_counter() - t0
     t0 = time.perf_counter()
-    solve_method = method if not (is_dtmc and method == "policy") else "linear"
-    res = reach_prob(prod.mdp, acc, maximize=True, method=solve_method, precision=precision,
+    if is_dtmc and opts.method == "policy":
+        opts = opts.replace(method=DTMC_METHOD)
+    res = reach_prob(prod.mdp, acc, maximize=True, options=opts,
                      scheduler=scheduler and not is_dtmc)
     seconds["solve"] = time.perf_counter() - t0 - res.scheduler_seconds
     sched = None
     if scheduler:
         t0 = time.perf_counter()
         if is_dtmc:
-            sched = structure(prod.mdp).rg[:-1].astype(np.int32)
+            sched = structure(prod.mdp).row_group_start[:-1].astype(np.int32)
         else:
             sched = np.asarray(res.scheduler, dtype=np.int32).copy()
             stay = _stay_choices(prod, parts)

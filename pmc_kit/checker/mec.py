@@ -12,7 +12,7 @@ may leave its SCC or the candidate states, remove states without a choice (a
 cascade backwards over the entries), and repeat until nothing changes.
 
 The graph of a round is assembled from the model's duplicate-free state graph
-(``ModelStructure.sgraph``, far fewer edges than entries): a state whose choices
+(``ModelStructure.state_successors``, far fewer edges than entries): a state whose choices
 are all alive keeps its row there, only the states with a removed choice get
 their rows from their alive choices' entries.  Likewise only states with an edge
 leaving the candidates, or between two SCCs, have their choices' entries looked
@@ -28,7 +28,9 @@ import scipy.sparse as sp
 from scipy.sparse.csgraph import connected_components
 
 from .._arrays import unique
-from .graph import _cascade, _mask, _relabel_by_min_state, _segment_any, structure
+from .search import remove_states
+from .segments import as_mask, relabel_by_min_state, segment_any
+from .structure import structure
 
 __all__ = ["MecDecomposition", "mec_decomposition"]
 
@@ -90,24 +92,24 @@ def mec_decomposition(model, state_mask=None, choice_mask=None, *,
     deterministic (MECs numbered by their smallest state).
     """
     S = structure(model)
-    n, c = S.n, S.c
-    st_in = _mask(state_mask, n, True).copy()
+    n, c = S.num_states, S.num_choices
+    st_in = as_mask(state_mask, n, True).copy()
     cstate = S.choice_state
-    sptr, sind = S.sgraph
+    sptr, sind = S.state_successors
     # invariant: alive choices belong to st_in states and stay inside st_in;
     # every st_in state has an alive choice (cnt > 0)
-    alive = _mask(choice_mask, c, True) & st_in[cstate]
+    alive = as_mask(choice_mask, c, True) & st_in[cstate]
     if not st_in.all():
         # only states with an edge leaving the candidates can have choices that leave
-        sus = np.flatnonzero(st_in & _segment_any(~st_in[sind], sptr))
+        sus = np.flatnonzero(st_in & segment_any(~st_in[sind], sptr))
         alive[S.choices_leaving(sus, st_in.astype(np.int8))] = False
     cnt = np.bincount(cstate[alive], minlength=n).astype(np.int64)
     seed = np.flatnonzero(st_in & (cnt == 0))
-    _cascade(S, alive, cnt, st_in, seed)
+    remove_states(S, alive, cnt, st_in, seed)
     rounds = 0
     lab = np.zeros(n, np.int64)
-    nch = np.diff(S.rg)
-    ssrc = S.sgraph_src
+    nch = np.diff(S.row_group_start)
+    ssrc = S.state_edge_source
     while True:
         rounds += 1
         if max_rounds is not None and rounds > max_rounds:
@@ -135,7 +137,7 @@ def mec_decomposition(model, state_mask=None, choice_mask=None, *,
         alive[dead] = False
         st, k = unique(cstate[dead], return_counts=True)
         cnt[st] -= k
-        _cascade(S, alive, cnt, st_in, st[cnt[st] == 0])
-    k, mec_of_state = _relabel_by_min_state(lab, st_in)
+        remove_states(S, alive, cnt, st_in, st[cnt[st] == 0])
+    k, mec_of_state = relabel_by_min_state(lab, st_in)
     return MecDecomposition(num_mecs=k, mec_of_state=mec_of_state, choice_mask=alive,
                             choice_state=cstate, rounds=rounds)

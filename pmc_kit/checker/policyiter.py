@@ -9,18 +9,11 @@ import scipy.sparse.linalg as spla
 
 from .._arrays import unique
 from ..errors import LimitExceeded
-from .graph import exists_reach
+from .search import exists_reach
+from .segments import prefix_counts
 
 __all__ = ["group_offsets", "first_per_group", "compact_matrix", "warm_policy",
            "policy_iteration"]
-
-
-def _prefix_counts(values: np.ndarray) -> np.ndarray:
-    """``cs[i] = count_nonzero(values[:i])`` (length ``len(values) + 1``), int32 when it fits."""
-    dt = np.int32 if len(values) < 2**31 - 1 else np.int64
-    cs = np.zeros(len(values) + 1, dt)
-    np.cumsum(values, out=cs[1:], dtype=dt)
-    return cs
 
 
 def group_offsets(keys: np.ndarray) -> np.ndarray:
@@ -54,7 +47,7 @@ def compact_matrix(A, rows: np.ndarray, col_map: np.ndarray, num_cols: int,
     keep = cm >= 0
     if keep.all():
         return sp.csr_matrix((sub.data, cm, sub.indptr), shape=(len(rows), num_cols)), b
-    indptr = _prefix_counts(keep)[sub.indptr].astype(idt, copy=False)
+    indptr = prefix_counts(keep)[sub.indptr].astype(idt, copy=False)
     B = sp.csr_matrix((sub.data[keep], cm[keep], indptr), shape=(len(rows), num_cols))
     return B, b
 
@@ -69,7 +62,7 @@ def warm_policy(S, ms, chs, cpos, offs, const, reward, maximize, init, iteration
     kept greedy only reach greedy states that leave ``ms`` with probability 1,
     reverted states follow the attractor to the exit or to such states.
     """
-    pos = np.full(S.n, -1, np.int64)
+    pos = np.full(S.num_states, -1, np.int64)
     pos[ms] = np.arange(len(ms))
     B, b = compact_matrix(S.matrix, chs, pos, len(ms), const)
     if reward is not None:
@@ -89,9 +82,9 @@ def warm_policy(S, ms, chs, cpos, offs, const, reward, maximize, init, iteration
     first = first_per_group(q == best[cpos], cpos, len(ms))
     pol = chs[first]
     # repair: states that cannot leave ms under the greedy policy
-    inside = np.zeros(S.n, bool)
+    inside = np.zeros(S.num_states, bool)
     inside[ms] = True
-    mask = np.zeros(S.c, bool)
+    mask = np.zeros(S.num_choices, bool)
     mask[pol] = True
     ok = exists_reach(S, ~inside, inside, mask)
     bad = ~ok[ms]
@@ -112,7 +105,7 @@ def policy_iteration(S, ms: np.ndarray, chs: np.ndarray, const: np.ndarray,
     improvements are taken, which keeps the policy proper.  Returns
     ``(values float64[n], policy int64[len(ms)], evaluations)``.
     """
-    n = S.n
+    n = S.num_states
     A = S.matrix
     pos = np.full(n, -1, np.int64)
     pos[ms] = np.arange(len(ms))

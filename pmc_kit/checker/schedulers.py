@@ -48,7 +48,8 @@ import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
-from .graph import all_successors_in, choices_of_states, exists_reach, structure
+from .search import all_successors_in, exists_reach
+from .structure import choices_of_states, structure
 from .policyiter import compact_matrix, first_per_group, group_offsets
 from .ssp import min_expected_steps
 
@@ -61,7 +62,7 @@ REPAIR_ROUNDS = 100
 
 def _row_slack(S, chs: np.ndarray) -> np.ndarray:
     """Forward error bound of evaluating the rows ``chs`` on values in [0, 1]."""
-    return (np.diff(S.rs)[chs] + 2.0) * _EPS
+    return (np.diff(S.row_start)[chs] + 2.0) * _EPS
 
 
 def _kept_choices(S, ms, lower, upper, maximize, slack, *, safe: bool) -> np.ndarray:
@@ -72,7 +73,7 @@ def _kept_choices(S, ms, lower, upper, maximize, slack, *, safe: bool) -> np.nda
     ``safe=False``: those the bounds do not prove suboptimal (``Pmax``: ``P_a upper >=
     lower(s)``, ``Pmin``: ``P_a lower <= upper(s)``).
     """
-    keep = np.zeros(S.c, bool)
+    keep = np.zeros(S.num_choices, bool)
     if ms.size == 0:
         return keep
     chs = choices_of_states(S, ms)
@@ -93,7 +94,7 @@ def _repair(S, X, allowed, target, policy, maximize, tol):
     the allowed choices optimal for those values up to ``tol``.
     """
     k = len(X)
-    pos = np.full(S.n, -1, np.int64)
+    pos = np.full(S.num_states, -1, np.int64)
     pos[X] = np.arange(k)
     chs = choices_of_states(S, X)
     chs = chs[allowed[chs]]
@@ -114,7 +115,7 @@ def _repair(S, X, allowed, target, policy, maximize, tol):
             break
         new = first_per_group(q == best[cpos], cpos, k)
         rows = np.where(improve, new, rows)
-    kept = np.zeros(S.c, bool)
+    kept = np.zeros(S.num_choices, bool)
     near = q >= v[cpos] - tol if maximize else q <= v[cpos] + tol
     kept[chs[near]] = True
     kept[chs[rows]] = True
@@ -139,12 +140,12 @@ def reach_scheduler(S, target, zero, one, lower, upper, maximize: bool, *, stay=
     S = structure(S)
     target = np.asarray(target, bool)
     zero, one = np.asarray(zero, bool), np.asarray(one, bool)
-    sched = S.rg[:-1].astype(np.int32)
-    if S.c == S.n:
+    sched = S.row_group_start[:-1].astype(np.int32)
+    if S.num_choices == S.num_states:
         return sched
     cstate = S.choice_state
     if not maximize:
-        stay = np.ones(S.n, bool) if stay is None else np.asarray(stay, bool)
+        stay = np.ones(S.num_states, bool) if stay is None else np.asarray(stay, bool)
         zs = np.flatnonzero(zero & stay & ~target)
         if zs.size:
             chs = choices_of_states(S, zs)
@@ -217,12 +218,12 @@ def component_stay_choices(S, members: np.ndarray, choice_mask: np.ndarray | Non
     next visit), so the ``inf`` states are visited infinitely often, as often as possible.
     """
     S = structure(S)
-    out = np.full(S.n, -1, np.int32)
+    out = np.full(S.num_states, -1, np.int32)
     X = np.flatnonzero(members)
     if X.size == 0:
         return out
     if choice_mask is None:
-        out[X] = S.rg[X]
+        out[X] = S.row_group_start[X]
         return out
     allowed = np.asarray(choice_mask, bool) & members[S.choice_state]
     goal = np.asarray(inf, bool) & members

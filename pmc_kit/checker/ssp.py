@@ -36,7 +36,7 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 from scipy.sparse.csgraph import dijkstra
 
-from .graph import choices_of_states, concat_ranges, structure
+from .structure import choices_of_states, concat_ranges, structure
 from .linalg import gmres, refined
 from .policyiter import compact_matrix, first_per_group, group_offsets
 from .topo import quotient_levels
@@ -247,7 +247,7 @@ def min_expected_steps(S, states: np.ndarray, allowed: np.ndarray, goal: np.ndar
     k = len(states)
     if k == 0:
         return StepsResult(np.zeros(0), np.zeros(0, np.int64), 0, lambda rhs: np.zeros(0))
-    pos = np.full(S.n, -1, np.int64)
+    pos = np.full(S.num_states, -1, np.int64)
     pos[states] = np.arange(k)
     chs = choices_of_states(S, states)
     chs = chs[allowed[chs]]

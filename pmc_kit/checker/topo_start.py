@@ -12,7 +12,7 @@ import scipy.sparse as sp
 from scipy.sparse.csgraph import breadth_first_order, dijkstra
 
 from .._arrays import unique
-from .graph import concat_ranges
+from .structure import concat_ranges
 
 __all__ = ["attractor_policy", "risk_policy", "RISK_SWEEPS", "RISK_STEP"]
 

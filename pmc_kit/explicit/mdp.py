@@ -18,6 +18,9 @@ A model with ``n`` states, ``c`` choices and ``m`` transitions is stored as
 
 A DTMC is the special case with exactly one choice per state
 (``kind == "dtmc"``).  All arrays are made read-only at construction.
+
+``cache`` is a dict for data that higher layers derive from the arrays (the checker
+keeps its index structure there); it is no part of the model's value and is not pickled.
 """
 
 from __future__ import annotations
@@ -60,9 +63,11 @@ class SparseMDP:
     valuations: np.ndarray | None = None
     variable_types: tuple[str, ...] = ()
     validate: bool = field(default=True, repr=False)
+    cache: dict = field(default_factory=dict, init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         set_ = object.__setattr__
+        set_(self, "cache", {})
         set_(self, "row_group_start", _frozen(self.row_group_start, np.int64))
         set_(self, "row_start", _frozen(self.row_start, np.int64))
         set_(self, "col", _frozen(self.col, np.int32))
@@ -208,9 +213,18 @@ class SparseMDP:
         set_(self, "valuations", None if valuations is None else own(valuations, np.int64))
         set_(self, "variable_types", tuple(variable_types))
         set_(self, "validate", validate)
+        set_(self, "cache", {})
         if validate:
             self.check()
         return self
+
+    def __getstate__(self) -> dict:
+        state = dict(self.__dict__)
+        state["cache"] = {}
+        return state
+
+    def __setstate__(self, state: dict) -> None:
+        self.__dict__.update(state)
 
     @classmethod
     def from_dict(cls, transitions: Mapping[int, Mapping[str, Mapping[int, float]]] |

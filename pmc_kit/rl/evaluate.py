@@ -8,7 +8,8 @@ true labels, and each number is printed beside the optimum:
   (:func:`pmc_kit.checker.policy.verify_policy`), beside ``Pmax`` (``check``);
 * ``bounded``: the probability of entering an accepting automaton state within the
   episode horizon ``H`` (what an episode of the paper counts as success), beside the
-  maximum over all policies (bounded value iteration on the product MDP);
+  maximum over all policies (:func:`~pmc_kit.checker.horizon.finite_horizon` on the
+  product MDP);
 * ``ret``: the expected undiscounted episode return under the env's reward and
   termination rules, over at most ``H`` steps, computed exactly by ``H`` backward
   steps on the induced product DTMC, beside the optimal ``H``-step return.
@@ -22,9 +23,9 @@ from __future__ import annotations
 from dataclasses import asdict, dataclass
 
 import numpy as np
-import scipy.sparse as sp
 
 from ..checker.dtmc import induced_dtmc
+from ..checker.horizon import finite_horizon
 from ..checker.ltl_check import check
 from ..checker.policy import verify_policy
 from .env import ProductEnv
@@ -69,29 +70,22 @@ class Evaluator:
         self._term = env.q_terminal[q].astype(bool)
         self._acc = env.accepting[q]
         pm = self.prod.mdp
-        N, C = pm.num_states, pm.num_choices
-        self._A = sp.csr_matrix((pm.prob, pm.col, pm.row_start), shape=(C, N))
-        self._offs = np.asarray(pm.row_group_start[:-1])
         self._init = np.asarray(pm.initial)
         self.prob_opt = float(opt.value)
-        self.bounded_opt = float(self._finite(self._A, maximize=True, kind="bounded")[self._init].min())
-        self.ret_opt = float(self._finite(self._A, maximize=True, kind="return")[self._init].min())
+        self.bounded_opt = self._finite(pm, maximize=True, kind="bounded")
+        self.ret_opt = self._finite(pm, maximize=True, kind="return")
 
-    def _finite(self, A, *, maximize: bool, kind: str) -> np.ndarray:
-        """``H`` backward steps: bounded acceptance probability or expected return."""
-        N = self.prod.mdp.num_states
+    def _finite(self, model, *, maximize: bool, kind: str) -> float:
+        """``H`` steps on the product ``model`` (or a chain of it) from the initial states
+        (the least over them): bounded acceptance probability or expected return."""
         if kind == "bounded":
             r = self._acc.astype(np.float64)
             term = self._term | self._acc
         else:
             r = self._r_enter.astype(np.float64)
             term = self._term
-        cont = (~term).astype(np.float64)
-        v = np.zeros(N)
-        for _ in range(self.horizon):
-            w = A @ (r + cont * v)
-            v = np.maximum.reduceat(w, self._offs) if maximize else w
-        return v
+        v = finite_horizon(model, self.horizon, r, ~term, maximize=maximize, states=self._init)
+        return float(v[self._init].min())
 
     def policy_callable(self, table: np.ndarray):
         names = self.env.action_names
@@ -105,10 +99,8 @@ class Evaluator:
         if pr.product.num_states != self.prod.num_states:  # pragma: no cover - deterministic BFS
             raise AssertionError("verify_policy built a different product")
         chain = induced_dtmc(self.prod.mdp, pr.choices)
-        A = sp.csr_matrix((chain.prob, chain.col, chain.row_start),
-                          shape=(chain.num_states, chain.num_states))
-        bounded = float(self._finite(A, maximize=False, kind="bounded")[self._init].min())
-        ret = float(self._finite(A, maximize=False, kind="return")[self._init].min())
+        bounded = self._finite(chain, maximize=False, kind="bounded")
+        ret = self._finite(chain, maximize=False, kind="return")
         return Evaluation(prob=float(pr.value), prob_opt=self.prob_opt, bounded=bounded,
                           bounded_opt=self.bounded_opt, ret=ret, ret_opt=self.ret_opt)
 

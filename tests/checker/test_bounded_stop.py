@@ -197,14 +197,14 @@ def test_kernel_layouts_agree_with_a_plain_reduction(op, maximize, data):
     M = S.matrix
     q = M @ x
     red = np.maximum.reduceat if maximize else np.minimum.reduceat
-    want = red(q, S.rg[:-1])[act]
+    want = red(q, S.row_group_start[:-1])[act]
     first = []
     for s_ in act:
-        vals = q[S.rg[s_]:S.rg[s_ + 1]]
-        first.append(int(S.rg[s_]) + int(np.flatnonzero(vals == (vals.max() if maximize
+        vals = q[S.row_group_start[s_]:S.row_group_start[s_ + 1]]
+        first.append(int(S.row_group_start[s_]) + int(np.flatnonzero(vals == (vals.max() if maximize
                                                                   else vals.min()))[0]))
     inside = np.isin(np.arange(n), act)
-    ref = red(M @ np.where(one, 1.0, np.where(inside, x, 0.0)), S.rg[:-1])[act]
+    ref = red(M @ np.where(one, 1.0, np.where(inside, x, 0.0)), S.row_group_start[:-1])[act]
     for layout in ("layers", "groups", None):
         K = StepKernel(S, act, one, maximize, layout=layout)
         out = np.empty(len(act))

@@ -135,11 +135,8 @@ def test_product_graph_is_the_deduplicated_state_graph():
         m = random_model(rng, max_states=9)
         d = translate(random_formula(rng, rng.randint(1, 9), aps=APS))
         p = build_product(m, d)
-        seeded = structure(p.mdp).sgraph
-        mdp = p.mdp
-        fresh = ModelStructure(n=mdp.num_states, c=mdp.num_choices,
-                               rg=np.asarray(mdp.row_group_start), rs=np.asarray(mdp.row_start),
-                               col=np.asarray(mdp.col), prob=np.asarray(mdp.prob)).sgraph
+        seeded = structure(p.mdp).state_successors
+        fresh = ModelStructure.of(p.mdp).state_successors
         assert np.array_equal(seeded[0], fresh[0])
         for a, b in zip(np.split(seeded[1], seeded[0][1:-1]), np.split(fresh[1], fresh[0][1:-1])):
             assert sorted(a.tolist()) == sorted(b.tolist())

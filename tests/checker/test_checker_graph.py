@@ -290,16 +290,16 @@ def _medium_model(seed, n):
 
 @pytest.fixture
 def scalar_threshold():
-    import pmc_kit.checker.graph as g
-    old = g._SCALAR_FRONTIER
+    import pmc_kit.checker.search as g
+    old = g.SCALAR_FRONTIER
     yield g
-    g._SCALAR_FRONTIER = old
+    g.SCALAR_FRONTIER = old
 
 
 @pytest.mark.parametrize("seed", range(12))
 @pytest.mark.parametrize("threshold", [0, 10**9])  # vectorised rounds / scalar worklist
 def test_fixpoints_and_mecs_vs_naive_medium(seed, threshold, scalar_threshold):
-    scalar_threshold._SCALAR_FRONTIER = threshold
+    scalar_threshold.SCALAR_FRONTIER = threshold
     n = 30 + 15 * seed
     m = _medium_model(seed, n)
     T, Sy = m.labels["target"], m.labels["stay"]

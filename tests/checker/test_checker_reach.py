@@ -111,14 +111,14 @@ def test_slow_convergence_raises_clear_error():
         2: {"a": {2: 1.0}},
     }, labels={"goal": [1]})
     with pytest.raises(LimitExceeded, match="interval iteration did not reach precision"):
-        pmax(m, "goal", max_iterations=100, fallback=False)
-    r = pmax(m, "goal", precision=1e-6, fallback=False)
+        pmax(m, "goal", method="interval", max_iterations=100, fallback=False)
+    r = pmax(m, "goal", method="interval", precision=1e-6, fallback=False)
     assert abs(r.values[0] - 0.5) <= 1e-6 and r.bound <= 1e-6 and r.method == "interval"
     o = pmax(m, "goal", precision=1e-6, method="optimistic", fallback=False)
     assert o.lower[0] <= 0.5 <= o.upper[0] and o.bound <= 1e-6
     # (65,000 sweeps: by default the slow convergence is noticed after 1,000 of them and an
     # exact solve answers; the model's floating-point probabilities give 0.5 + 5.5e-14)
-    e6 = pmax(m, "goal", precision=1e-6)
+    e6 = pmax(m, "goal", method="interval", precision=1e-6)
     assert abs(e6.values[0] - 0.5) <= 1e-13 and e6.iterations <= 1000
     assert e6.method == "sparse LU (interval iteration converged too slowly)"
     with pytest.raises(LimitExceeded):
@@ -140,10 +140,10 @@ def test_precision_below_float_resolution_stalls_with_clear_error():
         3: {"a": {3: 1.0}},
     }, labels={"goal": [3]})
     with pytest.raises(LimitExceeded, match="stalled"):
-        pmax(m, "goal", precision=1e-30, fallback=False)
-    assert pmax(m, "goal", precision=1e-13).bound <= 1e-13
+        pmax(m, "goal", method="interval", precision=1e-30, fallback=False)
+    assert pmax(m, "goal", method="interval", precision=1e-13).bound <= 1e-13
     # by default the stalled iteration falls back to policy iteration with exact solves
-    r = pmax(m, "goal", precision=1e-30)
+    r = pmax(m, "goal", method="interval", precision=1e-30)
     assert r.method == "policy iteration (interval iteration stalled)"
     exact = pmax(m, "goal", method="policy").values
     assert np.allclose(r.values, exact, atol=1e-15, rtol=0)

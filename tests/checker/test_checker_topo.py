@@ -9,6 +9,7 @@ from _checker_models import exact_opt_reach, num_schedulers, random_mdp_dict, ra
 from pmc_kit.checker import topo
 from pmc_kit.checker.dtmc import scheduler_reach
 from pmc_kit.checker.graph import scc
+from pmc_kit.checker.options import SolverOptions
 from pmc_kit.checker.reach import pmax, pmin, reach_prob
 from pmc_kit.errors import LimitExceeded
 from pmc_kit.explicit import SparseMDP
@@ -29,17 +30,15 @@ CASES = _cases(60, 11)
 
 
 @pytest.fixture(params=["iterate", "solve"])
-def mode(request, monkeypatch):
-    """Both level solvers: interval iteration only, and solve-and-verify on every level."""
-    if request.param == "solve":
-        monkeypatch.setattr(topo, "PI_MIN_GROUPS", 1)
-    else:
-        monkeypatch.setattr(topo, "PI_MIN_GROUPS", 10**12)
-    return request.param
+def mode(request):
+    """Both level solvers: interval iteration only, and solve-and-verify on every level
+    (the options of the topological method)."""
+    return SolverOptions(method="topological",
+                         policy_min_groups=1 if request.param == "solve" else 10**12)
 
 
-def _check_against(m, T, stay, f, exact, precision=1e-10):
-    r = f(m, T, stay, method="topological", precision=precision)
+def _check_against(m, T, stay, f, exact, precision=1e-10, options=None):
+    r = f(m, T, stay, method="topological", precision=precision, options=options)
     assert r.method == "topological"
     assert r.bound <= precision
     assert np.all(r.upper - r.lower <= 2 * precision + 1e-15)
@@ -59,7 +58,7 @@ def test_topological_vs_exact(idx, mode):
         vmax, vmin = exact_opt_reach(trans, np.flatnonzero(T).tolist(), sty)
         for f, exact in ((pmax, vmax), (pmin, vmin)):
             ex = np.array([float(x) for x in exact])
-            _check_against(m, T, stay, f, ex)
+            _check_against(m, T, stay, f, ex, options=mode)
 
 
 def _layered(rng, layers: int, width: int, *, p_back: float = 0.0) -> SparseMDP:
@@ -101,7 +100,7 @@ def test_topological_vs_policy_many_sccs(seed, p_back, mode):
     assert k > 10 or p_back > 0
     for f in (pmax, pmin):
         exact = f(m, "goal", method="policy").values
-        r = _check_against(m, "goal", None, f, exact, precision=1e-8)
+        r = _check_against(m, "goal", None, f, exact, precision=1e-8, options=mode)
         assert r.values[-2] == 1.0 and r.values[-1] == 0.0
 
 
@@ -129,13 +128,13 @@ def test_quotient_levels_are_topological():
             assert len(np.unique(level[lab == c])) == 1
 
 
-def test_catch_all_level(monkeypatch):
-    monkeypatch.setattr(topo, "MAX_LEVELS", 3)
+def test_catch_all_level():
     rng = np.random.default_rng(9)
     m = _layered(rng, layers=20, width=3)
     for f in (pmax, pmin):
         exact = f(m, "goal", method="policy").values
-        _check_against(m, "goal", None, f, exact, precision=1e-9)
+        _check_against(m, "goal", None, f, exact, precision=1e-9,
+                       options=SolverOptions(max_levels=3))
 
 
 def test_end_component_collapsed_and_scheduler_leaves_it():
@@ -173,24 +172,19 @@ def test_grid_solve_and_verify_matches_interval():
                 acts[f"m{a}"] = d
             trans[s] = acts
     m = SparseMDP.from_dict(trans, labels={"goal": [goal], "bad": sorted(bad)})
-    old = topo.PI_MIN_GROUPS
-    try:
-        topo.PI_MIN_GROUPS = 1
-        for f in (pmax, pmin):
-            a = f(m, "goal", method="interval")
-            b = f(m, "goal", method="topological")
-            p = f(m, "goal", method="policy")
-            assert b.bound <= 1e-10
-            assert np.all(b.lower <= a.upper + 1e-15) and np.all(a.lower <= b.upper + 1e-15)
-            assert np.all(b.lower <= p.values + 1e-13) and np.all(p.values <= b.upper + 1e-13)
-            v = scheduler_reach(m, b.scheduler, "goal").values
-            assert np.allclose(v, p.values, atol=1e-9)
-    finally:
-        topo.PI_MIN_GROUPS = old
+    solve = SolverOptions(policy_min_groups=1)
+    for f in (pmax, pmin):
+        a = f(m, "goal", method="interval", options=solve)
+        b = f(m, "goal", method="topological", options=solve)
+        p = f(m, "goal", method="policy", options=solve)
+        assert b.bound <= 1e-10
+        assert np.all(b.lower <= a.upper + 1e-15) and np.all(a.lower <= b.upper + 1e-15)
+        assert np.all(b.lower <= p.values + 1e-13) and np.all(p.values <= b.upper + 1e-13)
+        v = scheduler_reach(m, b.scheduler, "goal").values
+        assert np.allclose(v, p.values, atol=1e-9)
 
 
-def test_limits_and_errors(monkeypatch):
-    import pmc_kit.checker.topo as TP
+def test_limits_and_errors():
     eps = 1e-4
     m = SparseMDP.from_dict({
         0: {"a": {0: 1 - 2 * eps, 1: eps, 2: eps}},
@@ -201,14 +195,15 @@ def test_limits_and_errors(monkeypatch):
     r = pmax(m, "goal", method="topological", max_iterations=100)
     assert r.lower[0] <= 0.5 <= r.upper[0] and r.bound <= 1e-10
     # ... interval iteration (solve-and-verify off) hits the iteration limit
-    monkeypatch.setattr(TP, "PI_MIN_GROUPS", 10**9)
+    iterate = SolverOptions(policy_min_groups=10**9)
     with pytest.raises(LimitExceeded):
-        pmax(m, "goal", method="topological", max_iterations=100, fallback=False)
+        pmax(m, "goal", method="topological", max_iterations=100, fallback=False,
+             options=iterate)
     # (the exact value of the model's floating-point probabilities is 0.5 + 5.4e-14)
-    r = pmax(m, "goal", method="topological", precision=1e-6)
+    r = pmax(m, "goal", method="topological", precision=1e-6, options=iterate)
     assert r.lower[0] <= 0.5 + 1e-13 and 0.5 <= r.upper[0] and r.bound <= 1e-6
     # ... unless the level falls back to an exact solve (the default)
-    r = pmax(m, "goal", method="topological", max_iterations=100)
+    r = pmax(m, "goal", method="topological", max_iterations=100, options=iterate)
     assert r.lower[0] <= 0.5 + 1e-13 and 0.5 <= r.upper[0] and r.bound <= 1e-14
     assert r.method == "topological, sparse LU on the quotient (interval iteration reached " \
                        "max_iterations)"
@@ -220,7 +215,8 @@ def test_limits_and_errors(monkeypatch):
         3: {"a": {3: 1.0}},
     }, labels={"goal": [2]})
     with pytest.raises(LimitExceeded, match="stuck in an end component"):
-        pmax(m2, "goal", method="topological", collapse_mecs=False, max_iterations=500)
+        pmax(m2, "goal", method="topological", collapse_mecs=False, max_iterations=500,
+             options=iterate)
 
 
 def test_no_scheduler_same_values():
@@ -230,15 +226,14 @@ def test_no_scheduler_same_values():
     assert b.scheduler is None and np.array_equal(a.values, b.values)
 
 
-def test_catch_all_level_is_used(monkeypatch):
+def test_catch_all_level_is_used():
     from pmc_kit.checker.graph import structure
     from pmc_kit.checker.policyiter import group_offsets as _group_offsets
     m = _layered(np.random.default_rng(3), layers=10, width=2)
     S = structure(m)
     offs = _group_offsets(S.choice_state)
     _, L = topo.quotient_levels(S.matrix, offs)
-    monkeypatch.setattr(topo, "MAX_LEVELS", 3)
-    _, L3 = topo.quotient_levels(S.matrix, offs)
+    _, L3 = topo.quotient_levels(S.matrix, offs, max_levels=3)
     assert L > 3 and L3 == 3
 
 
@@ -277,19 +272,15 @@ def test_topological_vs_storm_exact(tmp_path):
         res = run_storm(jobs, str(tmp_path), timeout=240)
     except StormCrash as e:
         pytest.skip(f"stormpy run failed: {e}")
-    old = topo.PI_MIN_GROUPS
-    try:
-        for pi_min in (10**12, 1):
-            topo.PI_MIN_GROUPS = pi_min
-            for m, vals in zip(models, res):
-                T, Sy = m.labels["target"], m.labels["stay"]
-                for (f, stay), ref in zip([(pmax, None), (pmin, None), (pmax, Sy), (pmin, Sy)],
-                                          vals):
-                    ref = np.asarray(ref)
-                    r = f(m, T, stay, method="topological")
-                    assert r.bound <= 1e-10
-                    assert np.all(r.lower <= ref + 1e-12) and np.all(ref <= r.upper + 1e-12)
-                    v = scheduler_reach(m, r.scheduler, T, stay).values
-                    assert np.allclose(v, ref, atol=1e-9)
-    finally:
-        topo.PI_MIN_GROUPS = old
+    for pi_min in (10**12, 1):
+        opts = SolverOptions(policy_min_groups=pi_min)
+        for m, vals in zip(models, res):
+            T, Sy = m.labels["target"], m.labels["stay"]
+            for (f, stay), ref in zip([(pmax, None), (pmin, None), (pmax, Sy), (pmin, Sy)],
+                                      vals):
+                ref = np.asarray(ref)
+                r = f(m, T, stay, method="topological", options=opts)
+                assert r.bound <= 1e-10
+                assert np.all(r.lower <= ref + 1e-12) and np.all(ref <= r.upper + 1e-12)
+                v = scheduler_reach(m, r.scheduler, T, stay).values
+                assert np.allclose(v, ref, atol=1e-9)

@@ -124,7 +124,7 @@ def _walk_time(m, sched, goal) -> float:
     S = structure(chain)
     X = np.flatnonzero(~np.asarray(goal, bool))
     M = (sp.identity(len(X)) - S.matrix[X][:, X]).tocsc()
-    T = np.zeros(S.n)
+    T = np.zeros(S.num_states)
     T[X] = spla.spsolve(M, np.ones(len(X)))
     return float(T[int(chain.initial[0])])
 
@@ -169,7 +169,7 @@ def test_component_stay_choices_by_brute_force():
         inf = np.zeros(n, bool)
         inf[rng.choice(n, size=int(rng.integers(1, n)), replace=False)] = True
         S = structure(m)
-        ours = component_stay_choices(S, np.ones(n, bool), np.ones(S.c, bool), inf)
+        ours = component_stay_choices(S, np.ones(n, bool), np.ones(S.num_choices, bool), inf)
 
         def times(pick):
             P = S.matrix[np.asarray(pick)].toarray()
@@ -180,7 +180,7 @@ def test_component_stay_choices_by_brute_force():
                 return None
 
         best = None
-        for pick in itertools.product(*[range(S.rg[s], S.rg[s + 1]) for s in range(n)]):
+        for pick in itertools.product(*[range(S.row_group_start[s], S.row_group_start[s + 1]) for s in range(n)]):
             t = times(pick)
             if t is None or not np.all(np.isfinite(t)) or np.any(t < 0):
                 continue
@@ -300,11 +300,11 @@ def test_ssp_solver_on_a_chain_with_a_closed_form():
     S = structure(m)
     goal = np.zeros(N + 1, bool)
     goal[N] = True
-    res = ssp.min_expected_steps(S, np.arange(N), np.ones(S.c, bool), goal)
+    res = ssp.min_expected_steps(S, np.arange(N), np.ones(S.num_choices, bool), goal)
     exact = [Fraction(2 * (N - s)) for s in range(N)]
     exact[0] = (1 + Fraction(3, 10) * exact[2]) / Fraction(3, 10)
     assert np.allclose(res.steps, [float(x) for x in exact], rtol=1e-12, atol=0)
-    assert res.policy.tolist() == [1] + S.rg[1:N].tolist()  # 'jump' at 0, else 'step'
+    assert res.policy.tolist() == [1] + S.row_group_start[1:N].tolist()  # 'jump' at 0, else 'step'
 
 
 def test_cli_scheduler_file_finishes_the_task(tmp_path):

@@ -8,7 +8,8 @@ import pytest
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
-from pmc_kit.checker import topo, topo_start
+from pmc_kit.checker import linalg, topo_start, topo_verify
+from pmc_kit.checker.options import SolverOptions
 from pmc_kit.checker.dtmc import scheduler_reach
 from pmc_kit.checker.reach import pmax, pmin
 from pmc_kit.explicit import SparseMDP
@@ -62,7 +63,7 @@ class _Spy:
     def __init__(self, monkeypatch):
         self.lu = 0
         self.krylov = []
-        splu, gmres = topo.spla.splu, topo._gmres
+        splu, gmres = spla.splu, topo_verify.gmres
 
         def count_lu(*a, **k):
             self.lu += 1
@@ -73,13 +74,14 @@ class _Spy:
             self.krylov.append(ok)
             return x, ok
 
-        monkeypatch.setattr(topo.spla, "splu", count_lu)
-        monkeypatch.setattr(topo, "_gmres", count_gmres)
+        monkeypatch.setattr(spla, "splu", count_lu)
+        monkeypatch.setattr(topo_verify, "gmres", count_gmres)
 
 
 @pytest.fixture
-def solve_all(monkeypatch):
-    monkeypatch.setattr(topo, "PI_MIN_GROUPS", 1)
+def solve_all():
+    """Solve and verify on every level."""
+    return SolverOptions(policy_min_groups=1)
 
 
 @pytest.mark.parametrize("f", [pmax, pmin])
@@ -87,7 +89,7 @@ def solve_all(monkeypatch):
 def test_risk_policy_start(solve_all, monkeypatch, f, seed):
     spy = _Spy(monkeypatch)
     m = _grid(14, seed=seed)
-    _check(m, f)
+    _check(m, f, options=solve_all)
     assert spy.lu >= 1
 
 
@@ -96,25 +98,21 @@ def test_risk_policy_start(solve_all, monkeypatch, f, seed):
 def test_krylov_rounds_from_a_poor_policy(solve_all, monkeypatch, f, seed):
     """From the attractor policy policy iteration needs several rounds; the later ones are
     solved by GMRES preconditioned with the LU of an earlier policy."""
-    monkeypatch.setattr(topo, "_risk_policy",
-                        lambda blk, good, bad: topo_start.attractor_policy(blk, good > 1e-15, good))
-    monkeypatch.setattr(topo, "KRYLOV_MAX_CHANGED", 10**9)
+    opts = solve_all.replace(initial_policy="attractor", krylov_max_changed=10**9)
     spy = _Spy(monkeypatch)
     m = _grid(16, p_move=0.6, seed=seed)
-    _check(m, f)
+    _check(m, f, options=opts)
     # some policy (or the final solves) evaluated without a factorisation of its own
     assert any(spy.krylov), "no Krylov solve converged"
 
 
 @pytest.mark.parametrize("f", [pmax, pmin])
 def test_krylov_failure_falls_back_to_lu(solve_all, monkeypatch, f):
-    monkeypatch.setattr(topo, "_risk_policy",
-                        lambda blk, good, bad: topo_start.attractor_policy(blk, good > 1e-15, good))
-    monkeypatch.setattr(topo, "KRYLOV_MAX_CHANGED", 10**9)
-    monkeypatch.setattr(topo, "KRYLOV_MAX_ITER", 1)  # GMRES never gets far
+    opts = solve_all.replace(initial_policy="attractor", krylov_max_changed=10**9,
+                             krylov_max_solves=1)  # GMRES never gets far
     spy = _Spy(monkeypatch)
     m = _grid(12, p_move=0.6, seed=4)
-    _check(m, f)
+    _check(m, f, options=opts)
     assert spy.lu >= 2 and not all(spy.krylov)
 
 
@@ -135,10 +133,10 @@ def test_gmres_with_the_lu_of_a_nearby_matrix():
     M = (sp.identity(k) - P).tocsr()
     lu = spla.splu(M0.tocsc())
     b = rng.random(k)
-    x, ok = topo._gmres(M, b, np.zeros(k), lu.solve, 1e-14, 24)
+    x, ok = linalg.gmres(M, b, np.zeros(k), lu.solve, 1e-14, 24)
     assert ok and np.abs(M @ x - b).max() <= 1e-14
     # too few solves: not converged, but the iterate is returned
-    x, ok = topo._gmres(M, b, np.zeros(k), lambda v: v, 1e-14, 2)
+    x, ok = linalg.gmres(M, b, np.zeros(k), lambda v: v, 1e-14, 2)
     assert not ok and x.shape == (k,)
 
 
@@ -159,7 +157,7 @@ def test_risk_policy_is_a_policy_of_the_block(maximize):
         good = out * rng.random(nrows) * (rng.random(nrows) < 0.3)
         blk = type("Blk", (), {})()
         blk.inner, blk.k, blk.offs = A, k, offs
-        pol = topo._risk_policy(blk, good, out - good)
+        pol = topo_start.risk_policy(blk, good, out - good)
         ends = np.r_[offs, nrows]
         assert pol.shape == (k,)
         assert np.all((pol >= ends[:-1]) & (pol < ends[1:]))
@@ -172,20 +170,19 @@ def test_acyclic_blocks_use_the_triangular_order(monkeypatch):
     import scipy.sparse as sp
     import scipy.sparse.linalg as spla
 
-    import pmc_kit.checker.topo as TP
     from pmc_kit.checker.reach import reach_prob
     from pmc_kit.explicit import SparseMDP
 
-    monkeypatch.setattr(TP, "MAX_LEVELS", 20)   # the rest becomes one catch-all block
+    opts = SolverOptions(max_levels=20)   # the rest becomes one catch-all block
     used = []
-    real = TP._PermutedLU
+    real = topo_verify.PermutedLU
 
     class Spy(real):
         def __init__(self, M, perm):
             used.append(M.shape[0])
             super().__init__(M, perm)
 
-    monkeypatch.setattr(TP, "_PermutedLU", Spy)
+    monkeypatch.setattr(topo_verify, "PermutedLU", Spy)
 
     # a 2-D walk: (x, y) -> (x+1, y) or (x, y+1) w.p. 1/2; goal: x = N (absorbing borders)
     N = 80
@@ -200,7 +197,7 @@ def test_acyclic_blocks_use_the_triangular_order(monkeypatch):
                 trans[s] = {idx(x + 1, y): 0.5, idx(x, y + 1): 0.5}
     goal = [idx(N, y) for y in range(N)]
     m = SparseMDP.from_dict(trans, kind="dtmc", labels={"goal": goal})
-    r = reach_prob(m, "goal", method="topological", scheduler=False)
+    r = reach_prob(m, "goal", method="topological", scheduler=False, options=opts)
     # exact: a direct sparse solve on the undecided states
     n = m.num_states
     P = sp.csr_matrix((m.prob, m.col, m.row_start[m.row_group_start]), shape=(n, n))
@@ -212,4 +209,4 @@ def test_acyclic_blocks_use_the_triangular_order(monkeypatch):
     assert np.all(r.lower[und] <= x + 1e-12) and np.all(x - 1e-12 <= r.upper[und])
     assert r.bound <= 1e-10
     assert abs(r.values[idx(0, 0)] - 0.5) < 1e-10  # symmetry
-    assert used and max(used) >= TP.PI_MIN_GROUPS
+    assert used and max(used) >= opts.policy_min_groups

@@ -1,0 +1,68 @@
+"""Expected rewards until reaching a target (Storm's ``R=? [F target]``), by policy
+iteration with exact sparse solves."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..errors import ModelError
+from .policyiter import group_offsets, policy_iteration
+from .prob01 import prob1a, prob1e
+from .reach_result import ReachResult, state_set
+from .search import all_successors_in
+from .structure import choices_of_states, structure
+
+__all__ = ["expected_reward"]
+
+
+def expected_reward(model, target, state_reward=None, choice_reward=None, *,
+                    maximize: bool = False, max_iterations: int = 100_000,
+                    scheduler: bool = True, warm_start: int = 1000) -> ReachResult:
+    """Min/max expected reward accumulated until reaching ``target`` (Storm's ``R=? [F target]``).
+
+    ``state_reward`` (``float[n]``, earned when leaving a state) and
+    ``choice_reward`` (``float[c]``) must be non-negative.  States from which the
+    target is not reached almost surely under the optimising scheduler get
+    ``inf`` (for ``Rmin``: ``Pmax < 1``; for ``Rmax``: ``Pmin < 1``), as in Storm.
+    Solved by policy iteration with exact sparse solves, starting from a proper
+    policy (which strict improvement keeps proper), so zero-reward end components
+    are handled; the start is improved by up to ``warm_start`` rounds of value
+    iteration (then repaired to be proper).  For a DTMC this is a single linear solve.
+    """
+    S = structure(model)
+    tgt = state_set(model, target)
+    r = np.zeros(S.num_choices)
+    if state_reward is not None:
+        r += np.asarray(state_reward, dtype=np.float64)[S.choice_state]
+    if choice_reward is not None:
+        r += np.asarray(choice_reward, dtype=np.float64)
+    if np.any(r < 0) or not np.all(np.isfinite(r)):
+        raise ModelError("rewards must be finite and non-negative")
+    if maximize:
+        finite = prob1a(S, tgt)
+        pchoices = None
+    else:
+        finite, pchoices = prob1e(S, tgt, return_choices=True)
+    ms = np.flatnonzero(finite & ~tgt)
+    allowed = all_successors_in(S, finite)
+    chs = choices_of_states(S, ms)
+    chs = chs[allowed[chs]]
+    if maximize:
+        init = chs[group_offsets(S.choice_state[chs])] if ms.size else np.zeros(0, np.int64)
+    else:
+        init = pchoices[ms]
+    const = np.zeros(S.num_states)
+    if ms.size:
+        values, pol, iters = policy_iteration(S, ms, chs, const, r, maximize, init,
+                                               max_iterations, warm_iterations=warm_start)
+    else:
+        values, pol, iters = const, np.zeros(0, np.int64), 0
+    values = np.where(finite, values, np.inf)
+    sched = None
+    if scheduler:
+        sched = S.row_group_start[:-1].astype(np.int32)
+        sched[ms] = pol
+    return ReachResult(values=values, lower=values, upper=values, bound=math.nan,
+                       iterations=iters, scheduler=sched, method="policy", maximize=maximize)
