@@ -9,7 +9,9 @@ from __future__ import annotations
 
 from typing import Literal, get_args
 
-__all__ = ["Method", "METHODS"]
+__all__ = ["Method", "METHODS", "DEFAULT_METHOD"]
 
 Method = Literal["topological", "optimistic", "interval", "policy"]
 METHODS: tuple[str, ...] = get_args(Method)
+#: The method used when none is given (sound topological iteration).
+DEFAULT_METHOD: Method = "topological"

@@ -19,7 +19,7 @@ import click
 
 from . import __version__
 from ._io import check_output_dir, check_output_file
-from ._typing import METHODS
+from ._typing import DEFAULT_METHOD, METHODS
 from ._values import comma_list
 from .errors import OptionError, PmcKitError, PmcKitWarning
 
@@ -438,7 +438,7 @@ def _ap_labels(model, specs: tuple[str, ...]):
 @click.option("--precision", type=_POSITIVE, default=1e-10, show_default=True,
               help="Guaranteed absolute precision of the value (value iteration).")
 @click.option("--method", type=click.Choice(METHODS),
-              default="topological", show_default=True,
+              default=DEFAULT_METHOD, show_default=True,
               help="Topological, optimistic or interval iteration (all sound, with a "
                    "guaranteed bound), or policy iteration (exact linear solves).")
 @click.option("--scheduler", "sched_file", type=_output(),

@@ -68,7 +68,8 @@ from .bounded_phase import (Phase, Recorder, bounded_of, early_stop_for, operand
 from .bounded_stop import EarlyStop, Rounding, U_DOUBLE, widen
 from .bounded_kernel import gamma
 from .structure import structure
-from .reach import DEFAULT_PRECISION, SOUND_METHODS, reach_prob
+from .options import DEFAULT_METHOD, DEFAULT_PRECISION, SOUND_METHODS
+from .reach import reach_prob
 from .step_scheduler import StepScheduler
 
 __all__ = ["BoundedResult", "check_bounded", "verify_step_scheduler", "StepValue",
@@ -135,7 +136,7 @@ def _finish(x: np.ndarray, rnd: Rounding, negated: bool, initial):
 
 def check_bounded(model, prop, *, maximize: bool = True,
                   labels: Mapping[str, np.ndarray] | None = None, scheduler: bool = False,
-                  method: str = "topological", precision: float = DEFAULT_PRECISION,
+                  method: str = DEFAULT_METHOD, precision: float = DEFAULT_PRECISION,
                   detect_cycles: bool = True, early_stop: bool = True) -> BoundedResult:
     """``Pmax``/``Pmin`` (DTMC: the probability) of a step-bounded path.
 
@@ -272,7 +273,7 @@ def verify_step_scheduler(model, prop, scheduler: StepScheduler, *,
     switches = scheduler.switch_steps()
     phases, top_one = phases_of(n, bp, left, right)
     rnd = Rounding()
-    sound = method if method in SOUND_METHODS else "topological"
+    sound = method if method in SOUND_METHODS else DEFAULT_METHOD
 
     def stop_for(sub: Phase, chain) -> EarlyStop:
         if sub.name == "prefix":

@@ -19,7 +19,8 @@ from ..errors import ModelError
 from .bounded_kernel import StepKernel, gamma
 from .bounded_stop import U_DOUBLE, U_LONG, EarlyStop, Rounding
 from .search import exists_reach
-from .reach import SOUND_METHODS, reach_prob
+from .options import DEFAULT_METHOD, SOUND_METHODS
+from .reach import reach_prob
 from .step_scheduler import StepScheduler
 
 __all__ = ["Phase", "Recorder", "run_phase", "phases_of", "tail_values", "operand_masks",
@@ -159,7 +160,7 @@ def early_stop_for(ph: Phase, model, bp, left, right, maximize: bool, method: st
     if ph.name == "prefix":
         return EarlyStop("free", precision, structural=structural)
     kind = "down" if bp.op == "G" else "up"
-    sound = method if method in SOUND_METHODS else "topological"
+    sound = method if method in SOUND_METHODS else DEFAULT_METHOD
     keep_v = scheduler and (maximize == (kind == "down"))
 
     def tail(max_iterations: int):

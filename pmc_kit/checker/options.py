@@ -12,7 +12,7 @@ import dataclasses
 from dataclasses import dataclass
 from typing import Literal, get_args
 
-from .._typing import METHODS, Method
+from .._typing import DEFAULT_METHOD, METHODS, Method
 from ..errors import OptionError
 
 __all__ = ["SolverOptions", "solver_options", "Method", "METHODS", "SOUND_METHODS",
@@ -27,7 +27,6 @@ SOUND_METHODS: tuple[str, ...] = METHODS[:3]
 DTMC_METHOD = "linear"
 #: Every method of :func:`~pmc_kit.checker.reach.reach_prob`.
 ReachMethod = Literal["topological", "optimistic", "interval", "policy", "linear"]
-DEFAULT_METHOD: Method = "topological"
 DEFAULT_PRECISION = 1e-10
 #: Start of the policy iteration of a level: cheapest paths weighted by risk, or the
 #: attractor policy (breadth-first distance to the helpful exits).

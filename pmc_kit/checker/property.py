@@ -20,7 +20,7 @@ import numpy as np
 from ..errors import LimitExceeded, UnsupportedError
 from .bounded import BoundedResult, check_bounded
 from .ltl_check import check
-from .reach import DEFAULT_PRECISION
+from .options import DEFAULT_METHOD, DEFAULT_PRECISION
 
 __all__ = ["check_property", "write_property_scheduler", "is_bounded", "MAX_AUTOMATON_STATES"]
 
@@ -34,7 +34,7 @@ def is_bounded(result) -> bool:
 
 
 def check_property(model, spec, labels: Mapping[str, np.ndarray] | None = None, *,
-                   method: str = "topological", precision: float = DEFAULT_PRECISION,
+                   method: str = DEFAULT_METHOD, precision: float = DEFAULT_PRECISION,
                    scheduler: bool = False, max_automaton_states: int = MAX_AUTOMATON_STATES,
                    dra=None):
     """Check a parsed property on a built model.

@@ -54,6 +54,12 @@ def exists_reach(model, target, region=None, choice_mask=None, *,
     reg = as_mask(region, n, True) & ~target
     if region is not None and 2 * int(np.count_nonzero(reg)) < n:
         return _exists_reach_in_region(S, target, reg, choice_mask, return_choices)
+    return _exists_reach_on_model(S, target, reg, choice_mask, return_choices)
+
+
+def _exists_reach_on_model(S: ModelStructure, target, reg, choice_mask, return_choices):
+    """:func:`exists_reach` on the reverse graph of the whole model (precomputed)."""
+    n = S.num_states
     if choice_mask is None:
         # predecessors of the state graph without duplicates (fewer edges)
         rptr, rsrc = S.state_predecessors

@@ -17,7 +17,7 @@ problem with unit costs).
   tolerance).  While many states improve, value-iteration sweeps from the policy's
   values look further ahead (modified policy iteration).
 * The strongly connected components of the allowed choices are solved level by level
-  (:func:`.topo.quotient_levels`), each with its own factorisations; a policy differing
+  (:func:`.topo_levels.quotient_levels`), each with its own factorisations; a policy differing
   from the last factorised one in few rows is evaluated by GMRES preconditioned with
   that factorisation (:func:`~.linalg.gmres`).
 
@@ -39,7 +39,7 @@ from scipy.sparse.csgraph import dijkstra
 from .structure import choices_of_states, concat_ranges, structure
 from .linalg import gmres, refined
 from .policyiter import compact_matrix, first_per_group, group_offsets
-from .topo import quotient_levels
+from .topo_levels import quotient_levels
 
 __all__ = ["StepsResult", "min_expected_steps"]
 
@@ -238,7 +238,7 @@ def min_expected_steps(S, states: np.ndarray, allowed: np.ndarray, goal: np.ndar
         A proper initial policy (global choice indices); default: along cheapest paths.
 
     The strongly connected components of the allowed choices are solved level by level
-    in reverse topological order (:func:`.topo.quotient_levels`), the solved levels'
+    in reverse topological order (:func:`.topo_levels.quotient_levels`), the solved levels'
     values entering as constants; a level without internal edges in one vectorised pass,
     the others by (modified) policy iteration.
     """

@@ -28,7 +28,7 @@ import numpy as np
 from ..errors import PolicyError
 from .bounded import check_bounded, verify_step_scheduler
 from .bounded_phase import step_bounded_of
-from .reach import DEFAULT_PRECISION
+from .options import DEFAULT_METHOD, DEFAULT_PRECISION
 from .step_scheduler import read_step_scheduler
 
 __all__ = ["StepPolicyResult", "verify_step_policy"]
@@ -98,7 +98,7 @@ def _made_for(path: str) -> str:
 
 def verify_step_policy(model, prop, path: str, *, formula: str = "",
                        labels: Mapping[str, np.ndarray] | None = None,
-                       maximize: bool | None = None, method: str = "topological",
+                       maximize: bool | None = None, method: str = DEFAULT_METHOD,
                        precision: float = DEFAULT_PRECISION) -> StepPolicyResult:
     """The value of the step-dependent scheduler in the file ``path`` for ``prop`` (a
     :class:`~pmc_kit.prism.PropertySpec`, or an LTL formula, text ``formula``) on

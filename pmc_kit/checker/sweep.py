@@ -22,6 +22,7 @@ from ..prism.ast import Program
 from ..prism.constants import ConstantSweep, format_constants, format_value
 from ..prism.props import PropertySpec, specs_from_raw
 from .ltl_check import CheckResult, check
+from .options import DEFAULT_METHOD, DEFAULT_PRECISION
 from .property import check_property, is_bounded
 from .storm import cross_check
 
@@ -41,7 +42,7 @@ def _result(res: CheckResult, query: str) -> dict:
 
 
 def property_row(model, spec: PropertySpec, program: Program | None, constants=None, *,
-                 method: str = "topological", precision: float = 1e-10,
+                 method: str = DEFAULT_METHOD, precision: float = DEFAULT_PRECISION,
                  extra_labels: Mapping | None = None, scheduler: bool = False,
                  storm: Mapping | None = None, dras: dict | None = None
                  ) -> tuple[dict, CheckResult]:
@@ -86,7 +87,7 @@ def info_sweep(program: Program, sweep: ConstantSweep, *, fix_deadlocks: bool = 
 
 def check_sweep(program: Program, sweep: ConstantSweep, *, formula: Formula | None = None,
                 items: Sequence | None = None, text: str = "", source: str | None = None,
-                maximize: bool = True, method: str = "topological", precision: float = 1e-10,
+                maximize: bool = True, method: str = DEFAULT_METHOD, precision: float = DEFAULT_PRECISION,
                 extra_labels: Callable | None = None, prism_path: str | None = None,
                 storm_timeout: float | None = None) -> list[dict]:
     """Check ``formula`` (LTL over the labels) or the properties ``items`` (from
