@@ -3,7 +3,17 @@
 Methods (:class:`~.options.SolverOptions`)
 -------------------------------------------
 ``"topological"`` (default)
-    Topological sound iteration, see below.
+    Topological sound iteration (:mod:`.topo`) on the quotient described below: its strongly
+    connected components are solved level by level in reverse topological order,
+    with the solved successors' lower and upper bounds as constants (trivial
+    components exactly in one vectorised pass per level); large components by
+    policy iteration with sparse LU solves whose values are then *verified* to be a
+    lower and an upper bound (falling back to interval iteration from the verified
+    bounds), small ones by interval iteration.  Same guarantee as ``"interval"``;
+    much faster on large models with long paths (grid worlds), where value
+    iteration needs thousands of sweeps.  A level whose interval iteration stalls or
+    converges too slowly is solved exactly (:mod:`.exact`); with ``fallback=False``
+    the whole quotient goes to ``"optimistic"`` instead.
 ``"interval"``
     Interval iteration (Haddad & Monmege 2014/2018; Baier et al., CAV 2017):
     after the qualitative precomputations (:mod:`.prob01`), a lower bound
@@ -19,8 +29,8 @@ Methods (:class:`~.options.SolverOptions`)
     few ulps.  If the bounds stop moving before meeting (precision below the
     floating-point resolution), ``max_iterations`` is exhausted or the gap shrinks
     so slowly that it would need more than ten times the iterations done so far
-    (checked at iterations 256, 512, ...), the quotient (:mod:`.iterate`) is solved exactly instead
-    (:mod:`.exact`: sparse LU for a DTMC, policy iteration with exact evaluations
+    (checked at iterations 256, 512, ...), the quotient (:mod:`.iterate`) is solved
+    exactly instead (:mod:`.exact`: sparse LU for a DTMC, policy iteration with exact evaluations
     for an MDP), and the solution is checked against the bounds reached;
     ``fallback=False`` raises :class:`~pmc_kit.errors.LimitExceeded` instead.
 ``"optimistic"``
@@ -28,18 +38,6 @@ Methods (:class:`~.options.SolverOptions`)
     quotient: the lower bound is iterated alone, then an upper bound is guessed
     and *verified* to be a pre-fixpoint, and interval iteration finishes from
     there.  Same guarantee as ``"interval"``, usually about half the work.
-``"topological"``
-    Topological sound iteration (:mod:`.topo`) on the same quotient: its strongly
-    connected components are solved level by level in reverse topological order,
-    with the solved successors' lower and upper bounds as constants (trivial
-    components exactly in one vectorised pass per level); large components by
-    policy iteration with sparse LU solves whose values are then *verified* to be a
-    lower and an upper bound (falling back to interval iteration from the verified
-    bounds), small ones by interval iteration.  Same guarantee as ``"interval"``;
-    much faster on large models with long paths (grid worlds), where value
-    iteration needs thousands of sweeps.  A level whose interval iteration stalls or
-    converges too slowly is solved exactly (:mod:`.exact`); with ``fallback=False``
-    the whole quotient goes to ``"optimistic"`` instead.
 ``"policy"``
     Policy iteration with exact sparse LU solves (:mod:`.policyiter`)
     starting from a proper policy (value-iteration warm start, repaired to be
