@@ -1,8 +1,8 @@
 """Sound value iteration on the MEC quotient of the undecided states.
 
 The engines behind :func:`~pmc_kit.checker.reach.reach_prob`'s sound methods:
-:func:`quotient` builds the iteration system (one value per undecided state or, for
-``Pmax``, per collapsed maximal end component), :func:`interval_iteration` runs interval
+:func:`.quotient.quotient` builds the iteration system (one value per undecided state or,
+for ``Pmax``, per collapsed maximal end component), :func:`interval_iteration` runs interval
 iteration (optionally optimistic, :func:`optimistic_phase`) on it and
 :func:`topological_iteration` the topological solver of :mod:`.topo`.  Each returns
 ``(lower, upper, iterations, bound, note)`` over all states; with ``fallback`` an
@@ -18,61 +18,19 @@ import numpy as np
 
 from ..errors import LimitExceeded
 from .exact import ConvergenceWatch, solve_quotient
-from .graph import choices_of_states
-from .mec import mec_decomposition
-from .policyiter import compact_matrix, group_offsets
+from .options import SolverOptions
+from .quotient import quotient
 from .topo import topological_bounds
 
-__all__ = ["quotient", "topological_iteration", "interval_iteration", "optimistic_phase"]
-
-
-def quotient(S, ms: np.ndarray, one: np.ndarray, maximize: bool, collapse: bool):
-    """The iteration system on the undecided states ``ms`` (MECs collapsed for ``Pmax``).
-
-    Returns ``(group, B, b, offs, num_groups)``: ``group[s]`` is the quotient state of
-    ``s`` (``-1`` outside ``ms``), ``B`` (``rows x num_groups``) and ``b`` the choices
-    kept (sorted by group, group ``g`` owning rows ``offs[g]:offs[g+1]``) with the
-    constant columns folded into ``b``.
-    """
-    n = S.n
-    chs = choices_of_states(S, ms)
-    cst = S.choice_state[chs]
-    group = np.full(n, -1, np.int64)
-    dec = None
-    if maximize and collapse and S.c != S.n:  # a DTMC has no end component among them
-        maybe = np.zeros(n, bool)
-        maybe[ms] = True
-        dec = mec_decomposition(S, state_mask=maybe)
-    if dec is not None and dec.num_mecs:
-        # quotient: a MEC is one state whose choices are those leaving it
-        k = dec.num_mecs
-        in_mec = dec.mec_of_state[ms] >= 0
-        group[ms[in_mec]] = dec.mec_of_state[ms[in_mec]]
-        group[ms[~in_mec]] = k + np.arange(int((~in_mec).sum()))
-        keep = ~dec.choice_mask[chs]
-        chs, cst = chs[keep], cst[keep]
-        gch = group[cst]
-        order = np.argsort(gch, kind="stable")
-        chs, gch = chs[order], gch[order]
-        num_groups = k + int((~in_mec).sum())
-    else:
-        group[ms] = np.arange(len(ms))
-        gch = group[cst]
-        num_groups = len(ms)
-    offs = group_offsets(gch)
-    if len(offs) != num_groups:
-        raise RuntimeError("internal error: an end component without leaving choice "
-                           "among the undecided states")
-    B, b = compact_matrix(S.matrix, chs, group, num_groups, one.astype(np.float64))
-    return group, B, b, offs, num_groups
+__all__ = ["topological_iteration", "interval_iteration", "optimistic_phase"]
 
 
 def topological_iteration(S, ms: np.ndarray, one: np.ndarray, maximize: bool,
-                          precision: float, max_iterations: int, fallback: bool = False):
+                          options: SolverOptions, fallback: bool = False):
     """Topological sound iteration (:mod:`.topo`); returns ``(lower, upper, iters, bound,
     note)``.  With ``fallback`` a level whose iteration stalls or converges too slowly is
     solved exactly (:func:`.exact.solve_quotient`); ``note`` then says so (else ``None``)."""
-    lower = np.zeros(S.n)
+    lower = np.zeros(S.num_states)
     lower[one] = 1.0
     upper = lower.copy()
     if ms.size == 0:
@@ -80,12 +38,12 @@ def topological_iteration(S, ms: np.ndarray, one: np.ndarray, maximize: bool,
     group, B, b, offs, _ = quotient(S, ms, one, maximize, True)
     st: dict = {}
     try:
-        lo, up, it, bound = topological_bounds(B, b, offs, maximize, precision, max_iterations,
-                                               stats=st, exact=fallback)
+        lo, up, it, bound = topological_bounds(B, b, offs, maximize, options, stats=st,
+                                               exact=fallback)
     except LimitExceeded:
         # a level stalled in floating point below its (tighter) share of the precision:
         # plain optimistic interval iteration on the whole quotient decides
-        return interval_iteration(S, ms, one, maximize, True, precision, max_iterations,
+        return interval_iteration(S, ms, one, maximize, options, collapse=True,
                                   optimistic=True)
     note = None
     if st.get("exact"):
@@ -98,8 +56,8 @@ def topological_iteration(S, ms: np.ndarray, one: np.ndarray, maximize: bool,
     return lower, upper, it, bound, note
 
 
-def interval_iteration(S, ms: np.ndarray, one: np.ndarray, maximize: bool, collapse: bool,
-                       precision: float, max_iterations: int, optimistic: bool = False,
+def interval_iteration(S, ms: np.ndarray, one: np.ndarray, maximize: bool,
+                       options: SolverOptions, *, collapse: bool, optimistic: bool = False,
                        fallback: bool = False):
     """Interval iteration on the undecided states ``ms``; returns ``(lower, upper, iters,
     bound, note)``.
@@ -109,9 +67,11 @@ def interval_iteration(S, ms: np.ndarray, one: np.ndarray, maximize: bool, colla
     raises :class:`LimitExceeded`, or with ``fallback`` solves the quotient exactly
     (:func:`.exact.solve_quotient`, checked against the bounds reached): then
     ``lower == upper`` is that solution, ``bound`` is ``nan`` and ``note`` is ``(solver,
-    reason)``; otherwise ``note`` is ``None``.
+    reason)``; otherwise ``note`` is ``None``.  ``options`` gives ``precision`` and
+    ``max_iterations``; ``collapse``: collapse the MECs for ``Pmax``.
     """
-    n = S.n
+    precision, max_iterations = options.precision, options.max_iterations
+    n = S.num_states
     lower = np.zeros(n)
     lower[one] = 1.0
     upper = lower.copy()

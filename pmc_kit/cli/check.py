@@ -9,6 +9,8 @@ from __future__ import annotations
 
 import click
 
+from .._typing import DEFAULT_METHOD, METHODS
+
 from .options import CONST, MODEL, POSITIVE, output
 from .printing import json_out, print_check
 
@@ -27,8 +29,7 @@ __all__ = ["check_cmd", "verify_cmd"]
               help="Define a proposition by a PRISM expression, e.g. --ap 'near=x<=2'.")
 @click.option("--precision", type=POSITIVE, default=1e-10, show_default=True,
               help="Guaranteed absolute precision of the value (value iteration).")
-@click.option("--method", type=click.Choice(["topological", "optimistic", "interval", "policy"]),
-              default="topological", show_default=True,
+@click.option("--method", type=click.Choice(METHODS), default=DEFAULT_METHOD, show_default=True,
               help="Topological, optimistic or interval iteration (all sound, with a "
                    "guaranteed bound), or policy iteration (exact linear solves).")
 @click.option("--scheduler", "sched_file", type=output(),
