@@ -139,11 +139,6 @@ class ModelStructure:
         G.sum_duplicates()
         return G.indptr.astype(np.int64, copy=False), G.indices.astype(np.int32, copy=False)
 
-    @property
-    def sgraph(self) -> tuple[np.ndarray, np.ndarray]:
-        """The same as :attr:`state_successors` (the name the product builder uses)."""
-        return self.state_successors
-
     @cached_property
     def state_edge_source(self) -> np.ndarray:
         """``int32[]``: source state of each edge of :attr:`state_successors`."""

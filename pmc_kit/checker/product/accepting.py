@@ -19,7 +19,8 @@ import numpy as np
 
 from ..._arrays import unique
 from ...automata.emptiness import accepting_cycle_states
-from ..graph import bottom_sccs, structure
+from ..scc import bottom_sccs
+from ..structure import structure
 from ..mec import mec_decomposition
 
 __all__ = ["AcceptingComponents", "PairComponents", "find_accepting_components"]
@@ -118,7 +119,7 @@ def find_accepting_components(mdp, dra, orig_q: np.ndarray, inf: np.ndarray
             closed = np.ones(k, bool)
             if k:
                 src = S.entry_state
-                leave = (lab[src] >= 0) & (lab[S.gcol] != lab[src])
+                leave = (lab[src] >= 0) & (lab[S.graph_col] != lab[src])
                 closed[unique(lab[src[leave]])] = False
             member = lab
         else:

@@ -132,7 +132,7 @@ def build_product(model: SparseMDP, dra: DRA, *, labels: Mapping[str, np.ndarray
     n = model.num_states
     init_s = np.asarray(model.initial, dtype=np.int64)
     init_codes = delta[dra.init, letters[init_s]].astype(np.int64) * n + init_s
-    ptr0, succ0 = structure(model).sgraph   # duplicate-free model state graph
+    ptr0, succ0 = structure(model).state_successors   # duplicate-free model state graph
     lsucc = letters[succ0]
     # 1. the reachable codes q * n + s (sorted: product states are numbered in this order)
     G = None
