@@ -16,7 +16,7 @@ NAMES = ["parse_ltl", "translate", "load_prism", "GridWorld", "build_product", "
          "errors"]
 # names whose docstrings live in modules outside this layer's reach for now: each must
 # gain an Examples section (strict: the marker fails as soon as it does)
-NO_EXAMPLES_YET = {"plan", "Product", "CheckResult"}
+NO_EXAMPLES_YET: set[str] = set()
 
 
 def test_facade_lists_exactly_the_curated_names():

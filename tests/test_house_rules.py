@@ -11,8 +11,6 @@
 * the product speaks of itself only: no workflow words in the code, the docs, the
   benchmarks, README.md and CHANGELOG.md.
 
-``KNOWN_TODAY`` lists the breaches that are being removed now; an entry that no longer
-holds fails the test, so that it is deleted.
 """
 
 from __future__ import annotations
@@ -29,17 +27,6 @@ PKG = ROOT / "pmc_kit"
 
 MAX_LINES = 600
 PARSERS = {"prism/parse.py", "ltl/parse.py", "automata/hoa/read.py"}
-
-#: breaches being removed now (see the module docstring)
-KNOWN_TODAY = {
-    "size: checker/graph.py",
-    "size: cli.py",
-    "private: checker/mec.py imports checker.graph._cascade",
-    "private: checker/mec.py imports checker.graph._mask",
-    "private: checker/mec.py imports checker.graph._relabel_by_min_state",
-    "private: checker/mec.py imports checker.graph._segment_any",
-    "private: checker/reach.py imports checker.graph._mask",
-}
 
 #: where the product speaks: folders (every text file in them) and files, from the root
 PRODUCT_TEXT = ["pmc_kit", "docs", "bench", "CHANGELOG.md", "README.md"]
@@ -171,11 +158,7 @@ def _workflow_words() -> set[str]:
 
 
 def _check(found: set[str], kind: str) -> None:
-    known = {k for k in KNOWN_TODAY if k.startswith(kind + ":")}
-    new = found - known
-    assert not new, "\n".join(sorted(new))
-    stale = known - found
-    assert not stale, "no longer true, delete from KNOWN_TODAY:\n" + "\n".join(sorted(stale))
+    assert not found, f"{kind}:\n" + "\n".join(sorted(found))
 
 
 def test_no_import_cycle_inside_a_package():

@@ -21,8 +21,6 @@ outputs.
 
 from __future__ import annotations
 
-import threading
-from collections import OrderedDict
 from typing import Iterable, Sequence
 
 import numpy as np
@@ -32,6 +30,7 @@ import numpy.ma  # noqa: F401
 
 from .alphabet import letter_of
 from .emptiness import accepting_cycle_states
+from .memo import REDUCTIONS
 from .graph import backward_reachable, nontrivial_sccs, reachable, scc_labels, table_edges
 
 __all__ = ["DRA", "rejecting_dra"]
@@ -39,64 +38,6 @@ __all__ = ["DRA", "rejecting_dra"]
 #: transition tables with at most this many entries are reduced with Python
 #: containers (numpy's per-call cost dominates on the small automata of LTL tasks)
 _SMALL_TABLE = 1 << 16
-
-#: results of the reductions on small automata, by content (see _memo):
-#: key -> (result fields, bytes held); least recently used entries are dropped
-#: beyond _MEMO_BYTES
-_MEMO: "OrderedDict[tuple, tuple]" = OrderedDict()
-_MEMO_BYTES = 8 << 20
-_MEMO_MAX_ENTRIES = 1 << 12   # only automata with at most this many delta entries
-_memo_held = [0]
-_memo_lock = threading.Lock()
-
-
-def _clear_memo() -> None:
-    """Empty the memo of :func:`_memo` (for tests and measurements)."""
-    with _memo_lock:
-        _MEMO.clear()
-        _memo_held[0] = 0
-
-
-def _memo(method):
-    """Memoise a reduction ``DRA -> DRA`` that depends only on the automaton's
-    content (APs, table, initial state, marks), not on its identity or name.
-
-    The translation reduces the same small automata many times (an automaton
-    that is already minimal is minimised again after a product, a complement
-    or a change of AP order, and :meth:`DRA.minimize` normalises its own
-    output once more); the cache returns a new :class:`DRA` sharing the
-    (read-only) arrays of the first result, named like the argument.
-    """
-    tag = method.__name__
-
-    def wrapper(self: "DRA") -> "DRA":
-        d = self.delta
-        if d.size > _MEMO_MAX_ENTRIES:
-            return method(self)
-        key = (tag, self.aps, self.init, d.shape, d.tobytes(), self.fin.shape,
-               self.fin.tobytes(), self.inf.tobytes())
-        with _memo_lock:
-            entry = _MEMO.get(key)
-            if entry is not None:
-                _MEMO.move_to_end(key)
-        if entry is None:
-            r = method(self)
-            size = (len(key[4]) + len(key[6]) + len(key[7]) + r.delta.nbytes + r.fin.nbytes
-                    + r.inf.nbytes + 256)
-            entry = ((r.aps, r.delta, r.init, r.fin, r.inf), size)
-            with _memo_lock:
-                if key not in _MEMO:
-                    _MEMO[key] = entry
-                    _memo_held[0] += size
-                    while _memo_held[0] > _MEMO_BYTES and len(_MEMO) > 1:
-                        _memo_held[0] -= _MEMO.popitem(last=False)[1][1]
-        return DRA._shared(*entry[0], self.name)
-
-    wrapper.__name__ = method.__name__
-    wrapper.__qualname__ = method.__qualname__
-    wrapper.__doc__ = method.__doc__
-    wrapper.__wrapped__ = method
-    return wrapper
 
 
 class DRA:
@@ -177,7 +118,7 @@ class DRA:
             arr.flags.writeable = False
 
     @classmethod
-    def _shared(cls, aps, delta, init, fin, inf, name) -> "DRA":
+    def shared(cls, aps, delta, init, fin, inf, name) -> "DRA":
         """A DRA on already validated, read-only arrays (shared, not copied)."""
         obj = cls.__new__(cls)
         obj.aps, obj.delta, obj.init, obj.fin, obj.inf, obj.name = aps, delta, init, fin, inf, name
@@ -389,7 +330,7 @@ class DRA:
         order = reachable(n, self.delta.tolist(), [self.init])
         if len(order) == n and all(q == i for i, q in enumerate(order)):
             # already trimmed: the same content (arrays are read-only, so shared)
-            return DRA._shared(self.aps, self.delta, 0, self.fin, self.inf, self.name)
+            return DRA.shared(self.aps, self.delta, 0, self.fin, self.inf, self.name)
         order_a = np.array(order, dtype=np.int64)
         index = np.full(n, -1, dtype=np.int64)
         index[order_a] = np.arange(len(order), dtype=np.int64)
@@ -400,7 +341,7 @@ class DRA:
     def _edges(self):
         return table_edges(self.delta)
 
-    @_memo
+    @REDUCTIONS.reduction
     def _normalise(self) -> "DRA":
         """Normalise marks, merge empty-language states, reduce the pairs."""
         n = self.num_states
@@ -554,7 +495,7 @@ class DRA:
         d = remap[self.delta]
         return DRA(self.aps, d, int(remap[self.init]), self.fin, self.inf, name=self.name).trim()
 
-    @_memo
+    @REDUCTIONS.reduction
     def minimize(self) -> "DRA":
         """A language-equivalent, usually smaller automaton (see module doc)."""
         a = self.trim()

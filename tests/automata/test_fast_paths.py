@@ -13,6 +13,7 @@ import pmc_kit.automata.dra as dra_mod
 import pmc_kit.automata.graph as graph_mod
 from pmc_kit.automata import DRA, NBA, to_hoa, translate
 from pmc_kit.automata.explore import letter_groups as _letter_groups
+from pmc_kit.automata.memo import REDUCTIONS
 
 
 def _partition(labels):
@@ -103,9 +104,9 @@ def test_memo_is_transparent(monkeypatch):
     rng = np.random.default_rng(6)
     ds = [_random_dra(rng, 12) for _ in range(300)]
     with monkeypatch.context() as m:
-        m.setattr(dra_mod, "_MEMO_MAX_ENTRIES", -1)  # no memo
+        m.setattr(REDUCTIONS, "max_entries", -1)  # no memo
         plain = [(d.minimize(), d._normalise()) for d in ds]
-    dra_mod._clear_memo()
+    REDUCTIONS.clear()
     for _ in range(2):  # computed, then from the memo
         for d, (mn, nm) in zip(ds, plain):
             assert _same(d.minimize(), mn) and _same(d._normalise(), nm)
@@ -119,24 +120,24 @@ def test_memo_is_transparent(monkeypatch):
 
 
 def test_memo_stays_within_its_budget(monkeypatch):
-    monkeypatch.setattr(dra_mod, "_MEMO_BYTES", 20_000)
-    dra_mod._clear_memo()
+    monkeypatch.setattr(REDUCTIONS, "max_bytes", 20_000)
+    REDUCTIONS.clear()
     rng = np.random.default_rng(8)
     for _ in range(300):
         _random_dra(rng, 20).minimize()
-    held = sum(size for _, size in dra_mod._MEMO.values())
-    assert held == dra_mod._memo_held[0] <= 20_000 and len(dra_mod._MEMO) > 1
-    dra_mod._clear_memo()
+    held = sum(REDUCTIONS.sizes())
+    assert held == REDUCTIONS.held <= 20_000 and len(REDUCTIONS) > 1
+    REDUCTIONS.clear()
 
 
 def test_translation_does_not_depend_on_the_memo(monkeypatch):
     formulas = ["F(a & F(b & F c)) & G F a & G F b & G !d", "!c U (a & (!c U b))",
                 "(G F a -> G F b) & (G F c -> G F d)", "G(a -> F b) & F G !c", "a U (b R c)"]
-    dra_mod._clear_memo()
+    REDUCTIONS.clear()
     warm = [to_hoa(translate(f)) for f in formulas]
     again = [to_hoa(translate(f)) for f in formulas]
     with monkeypatch.context() as m:
-        m.setattr(dra_mod, "_MEMO_MAX_ENTRIES", -1)
+        m.setattr(REDUCTIONS, "max_entries", -1)
         cold = [to_hoa(translate(f)) for f in formulas]
     assert warm == again == cold
 

@@ -10,7 +10,7 @@ import pytest
 
 from pmc_kit.checker.horizon import bounded_reach, finite_horizon
 
-from randmodels import random_model
+from _randmodels import random_model
 
 
 def _exact(m, steps, reward, cont, maximize):
