@@ -11,7 +11,7 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 DOCS = ROOT / "docs"
-PACKAGES = ["ltl", "automata", "explicit", "prism", "rl"]
+PACKAGES = ["ltl", "automata", "explicit", "prism", "checker", "planning", "rl"]
 
 
 def _listed(page: Path) -> set[str]:
@@ -44,6 +44,25 @@ def test_every_page_is_in_a_toctree():
         entries |= {f"{base}/{e}" for e in entries if base != "."}
     orphans = sorted(p for p in pages - {"index"} if p not in entries)
     assert not orphans, f"pages outside every toctree: {orphans}"
+
+
+def test_the_home_page_example_runs(capsys, monkeypatch):
+    """The Python blocks of the home page, run in order from the repository root, as a
+    newcomer would paste them: the product, a pair and back, Pmax, its scheduler and a
+    hand-made policy verified against it."""
+    blocks = re.findall(r"^```python\n(.*?)^```", (DOCS / "index.md").read_text(encoding="utf-8"),
+                        re.M | re.S)
+    assert len(blocks) >= 2 and sum(b.count("\n") for b in blocks) < 20
+    monkeypatch.chdir(ROOT)
+    scope: dict = {}
+    for block in blocks:
+        exec(compile(block, "docs/index.md", "exec"), scope)
+    product, p, s, q = scope["product"], scope["p"], scope["s"], scope["q"]
+    assert product.state(p) == (s, q) and product.index(s, q) == p
+    assert scope["verified"].optimum == pytest.approx(scope["result"].value)
+    assert 0.0 <= scope["verified"].value <= scope["verified"].optimum + 1e-9
+    out = capsys.readouterr().out
+    assert out.startswith("1.0 exact\nProduct(mdp, 298 states")
 
 
 @pytest.mark.slow

@@ -1,7 +1,56 @@
-"""pmc_kit.checker"""
+"""pmc_kit.checker: the model checker.
 
-from .mec import MecDecomposition, mec_decomposition
-from .reach import ReachResult, bounded_reach, expected_reward, pmax, pmin, reach_prob
+* :func:`check`: ``Pmax``/``Pmin`` of an LTL formula on a model or a product, with sound
+  bounds and an optimal scheduler (:class:`CheckResult`);
+* :func:`build_product`, :class:`Product`: the product of a model with a DRA;
+* :func:`check_property`, :func:`check_file`: PRISM properties, and what ``pmckit check``
+  runs;
+* :func:`verify_policy`, :func:`read_policy`, :func:`write_policy`: the exact value of a
+  given policy, and policy files;
+* :func:`reach_prob`, :func:`pmax`, :func:`pmin`, :func:`bounded_reach`,
+  :func:`expected_reward`, :func:`mec_decomposition`: reachability and end components;
+* :class:`SolverOptions`: the solver's settings.
 
-__all__ = ["MecDecomposition", "ReachResult", "bounded_reach", "expected_reward",
-           "mec_decomposition", "pmax", "pmin", "reach_prob"]
+The names are imported on first use, so that importing one module of the checker does
+not load the others.
+
+Examples
+--------
+>>> from pmc_kit.checker import check
+>>> from pmc_kit.prism import load_prism
+>>> round(check(load_prism("models/die.prism"), "F six").value, 10)
+0.1666666667
+"""
+
+from __future__ import annotations
+
+import importlib
+
+#: public name -> the module (under pmc_kit.checker) that defines it
+_NAMES = {
+    "check": "ltl_check", "CheckResult": "ltl_check", "accepting_components": "ltl_check",
+    "build_product": "product", "Product": "product", "state_letters": "product",
+    "check_property": "property", "check_file": "run", "CheckReport": "run",
+    "verify_policy": "policy", "PolicyResult": "policy",
+    "read_policy": "policy_file", "write_policy": "policy_file",
+    "write_scheduler": "policy_file",
+    "SolverOptions": "options",
+    "MecDecomposition": "mec", "mec_decomposition": "mec",
+    "ReachResult": "reach", "bounded_reach": "reach", "expected_reward": "reach",
+    "pmax": "reach", "pmin": "reach", "reach_prob": "reach",
+}
+
+__all__ = sorted(_NAMES)
+
+
+def __getattr__(name: str):
+    module = _NAMES.get(name)
+    if module is None:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    value = getattr(importlib.import_module(f".{module}", __name__), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__():
+    return sorted(set(globals()) | set(__all__))

@@ -39,9 +39,9 @@ class SolverOptions:
 
     Attributes
     ----------
-    method : ``"topological"`` (default) | ``"optimistic"`` | ``"interval"`` | ``"policy"``
-        | ``"linear"`` (DTMCs only).  The first three are sound (bounds within
-        ``precision``); see :mod:`.reach`.
+    method : {"topological", "optimistic", "interval", "policy", "linear"}
+        The solver; ``"topological"`` by default, ``"linear"`` on DTMCs only.  The first
+        three are sound (bounds within ``precision``); see :mod:`.reach`.
     precision : float
         Absolute error bound guaranteed by the sound methods.
     max_iterations : int
@@ -53,8 +53,6 @@ class SolverOptions:
         Collapse the maximal end components for ``Pmax`` (only switch off for testing).
     warm_start : int
         ``method="policy"``: value-iteration rounds to find the starting policy.
-
-    The topological method's tuning (:mod:`.topo`):
 
     policy_min_groups : int
         Levels with at least this many groups are solved by policy iteration and
@@ -71,8 +69,22 @@ class SolverOptions:
         policy is factorised anew.
     krylov_max_changed : int
         A policy differing from the factorised one in more rows is factorised anew.
-    initial_policy : ``"risk"`` (default) | ``"attractor"``
+    initial_policy : {"risk", "attractor"}
         The policy a level's policy iteration starts from (:mod:`.topo_start`).
+
+    Notes
+    -----
+    ``policy_min_groups`` to ``initial_policy`` tune the topological method
+    (:mod:`.topo`).
+
+    Examples
+    --------
+    >>> from pmc_kit.checker import SolverOptions, check
+    >>> from pmc_kit.prism import load_prism
+    >>> opts = SolverOptions(method="interval", precision=1e-8)
+    >>> r = check(load_prism("models/die.prism"), "F six", options=opts)
+    >>> abs(r.value - 1 / 6) <= 1e-8
+    True
     """
 
     method: ReachMethod = DEFAULT_METHOD
