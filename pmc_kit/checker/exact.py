@@ -28,6 +28,7 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
 from .policyiter import first_per_group
+from .topo_start import attractor_policy
 
 __all__ = ["ConvergenceWatch", "solve_quotient", "EXACT_ROUNDS"]
 
@@ -93,6 +94,39 @@ def _evaluate(B, b, rows, k):
     return x, w, float(np.max(r + rnd, initial=0.0))
 
 
+def _start_policy(B, b, offs, grp, maximize, lower, upper):
+    """The first policy: among the rows that the sound bounds do not rule out, one per
+    group moving towards the rows that leave the quotient.
+
+    Every policy of a quotient without end components is proper, but one that pushes
+    away from the exits where the values barely differ (ties, or a slippery grid's far
+    side) can take astronomically many expected steps, and its system is then singular
+    in floating point.  Moving towards the exits keeps the expected time small; policy
+    iteration improves from there."""
+    k = B.shape[1]
+    red = np.maximum.reduceat if maximize else np.minimum.reduceat
+    q_lo, q_up = B @ lower + b, B @ upper + b
+    mid = 0.5 * (q_lo + q_up)
+    best_mid = red(mid, offs)
+    greedy = first_per_group(mid == best_mid[grp], grp, k)
+    # a row is ruled out if even its optimistic value is worse than another row's
+    # pessimistic one
+    if maximize:
+        allowed = q_up >= red(q_lo, offs)[grp]
+    else:
+        allowed = q_lo <= red(q_up, offs)[grp]
+    leaves = (np.asarray(B.sum(axis=1)).ravel() < 1.0 - 1e-12) | (b > 0)
+    block = _BlockView(B, offs, k)
+    return attractor_policy(block, leaves, b, allowed=allowed, fallback=greedy)
+
+
+class _BlockView:
+    """The attributes of a block that :func:`.topo_start.attractor_policy` reads."""
+
+    def __init__(self, inner, offs, k):
+        self.inner, self.offs, self.k = inner, offs, k
+
+
 def solve_quotient(B: sp.csr_matrix, b: np.ndarray, offs: np.ndarray, maximize: bool,
                    lower: np.ndarray, upper: np.ndarray) -> tuple[np.ndarray, str, float]:
     """The unique fixpoint of ``x = opt_rows (B x + b)``, exactly up to rounding.
@@ -113,9 +147,7 @@ def solve_quotient(B: sp.csr_matrix, b: np.ndarray, offs: np.ndarray, maximize: 
     if single:
         rows = np.arange(k)
     else:
-        q = B @ (0.5 * (lower + upper)) + b
-        best = red(q, offs)
-        rows = first_per_group(q == best[grp], grp, k)
+        rows = _start_policy(B, b, offs, grp, maximize, lower, upper)
     tol = 0.0
     for _ in range(EXACT_ROUNDS):
         x, w, res = _evaluate(B, b, rows, k)

@@ -22,24 +22,28 @@ RISK_SWEEPS = 24
 RISK_STEP = 1e-15
 
 
-def attractor_policy(blk, goal_rows, goal_score):
+def attractor_policy(blk, goal_rows, goal_score, allowed=None, fallback=None):
     """A row per group moving (in BFS distance) towards the rows ``goal_rows``.
 
-    Groups that cannot reach a goal row get their first row.  Returns indices into
-    the block's rows.
+    Only the rows of the mask ``allowed`` (default: all) are used.  Groups that cannot
+    reach a goal row get their row in ``fallback`` (default: their first row).  Returns
+    indices into the block's rows.
     """
     A = blk.inner
     k = blk.k
     nrows = A.shape[0]
     grp = np.repeat(np.arange(k), np.diff(np.r_[blk.offs, nrows]))
+    if allowed is not None:
+        goal_rows = goal_rows & allowed
     # reverse graph: column (successor group) -> group of the row; node k: the goal
     rr = np.repeat(np.arange(nrows), np.diff(A.indptr))
-    src = np.r_[A.indices.astype(np.int64), np.full(int(goal_rows.sum()), k)]
-    dst = np.r_[grp[rr], grp[goal_rows]]
+    edge_ok = slice(None) if allowed is None else allowed[rr]
+    src = np.r_[A.indices.astype(np.int64)[edge_ok], np.full(int(goal_rows.sum()), k)]
+    dst = np.r_[grp[rr][edge_ok], grp[goal_rows]]
     R = sp.csr_matrix((np.ones(len(src), np.int8), (src, dst)), shape=(k + 1, k + 1))
     _, pred = breadth_first_order(R, k, directed=True, return_predecessors=True)
     pred = pred[:k]
-    pol = blk.offs.copy()
+    pol = blk.offs.copy() if fallback is None else np.array(fallback, copy=True)
     # per group the row with the largest probability of moving to pred[g] (or of
     # reaching a goal exit when pred[g] is the goal node)
     want = pred[grp]
@@ -48,7 +52,7 @@ def attractor_policy(blk, goal_rows, goal_score):
     np.add.at(score, rr[inner_hit], A.data[inner_hit])
     to_goal = (want == k) & goal_rows
     score[to_goal] = 2.0 + goal_score[to_goal]
-    reach = want >= 0
+    reach = want >= 0 if allowed is None else (want >= 0) & allowed
     best = np.maximum.reduceat(np.where(reach, score, -1.0), blk.offs)
     ok = reach & (score == best[grp]) & (score > 0)
     idx = np.flatnonzero(ok)

@@ -9,6 +9,7 @@ import time
 import numpy as np
 import pytest
 import scipy.sparse as sp
+import scipy.sparse.linalg as spla
 from click.testing import CliRunner
 
 from _checker_models import leaky_chain, leaky_chain_exact, leaky_chain_value
@@ -164,3 +165,50 @@ def test_cli_prints_which_solver_answered():
     d = json.loads(res.output)
     assert d["value"] == pytest.approx(float(leaky_chain_exact(40, Q, P, 20)), abs=1e-13)
     assert d["method"].startswith("topological, policy iteration on the quotient (")
+
+
+def _drift_chain(n, leak):
+    """A quotient of ``n`` states on a line: "away" (listed first) moves up with 0.8 and
+    down with 0.2, "towards" the reverse; the top state reflects, state 0 moves down
+    into the target (b).  Every row also leaks ``leak`` to a losing state.  Every policy
+    is proper, but "away" everywhere takes about 4^n expected steps."""
+    rows, cols, vals, b = [], [], [], []
+    r = 0
+    for s in range(n):
+        for up in (0.8, 0.2):   # away, towards
+            stay = 1.0 - leak
+            down = (1 - up) * stay
+            upp = up * stay
+            if s + 1 < n:
+                rows.append(r), cols.append(s + 1), vals.append(upp)
+            else:
+                rows.append(r), cols.append(s), vals.append(upp)
+            if s > 0:
+                rows.append(r), cols.append(s - 1), vals.append(down)
+                b.append(0.0)
+            else:
+                b.append(down)
+            r += 1
+    B = sp.csr_matrix((vals, (rows, cols)), shape=(2 * n, n))
+    B.sum_duplicates()
+    return B, np.array(b), np.arange(0, 2 * n, 2)
+
+
+@pytest.mark.parametrize("leak", [0.0, 1e-3])
+def test_tied_choices_do_not_start_an_astronomically_slow_policy(leak):
+    """Where the bounds cannot tell the choices apart (here: all values are 1 without a
+    leak), the exact solve must not start from the first choice, whose expected time to
+    leave (about 4^60 steps) makes the system singular in floating point; it moves
+    towards the exits first and answers exactly."""
+    n = 60
+    B, b, offs = _drift_chain(n, leak)
+    lower, upper = np.zeros(n), np.ones(n)
+    x, solver, err = solve_quotient(B, b, offs, True, lower, upper)
+    # the exact optimum: always "towards", a gambler's ruin with a leak
+    towards = B[1::2]
+    exact = spla.spsolve(sp.csc_matrix(sp.identity(n) - towards), b[1::2])
+    assert solver == "policy iteration" and err < 1e-9
+    np.testing.assert_allclose(x, exact, rtol=0, atol=1e-12)
+    if leak == 0.0:
+        np.testing.assert_allclose(x, 1.0, rtol=0, atol=1e-12)
+
