@@ -66,7 +66,9 @@ def test_one_list_of_methods():
     from pmc_kit.cli import main
     assert METHODS == ("topological", "optimistic", "interval", "policy")
     assert SOUND_METHODS == METHODS[:3] and ltl_check.METHODS is METHODS
-    opt = next(p for p in main.commands["check"].params if p.name == "method")
+    import click
+    command = main.get_command(click.Context(main), "check")
+    opt = next(p for p in command.params if p.name == "method")
     assert tuple(opt.type.choices) == METHODS and opt.default == DEFAULT_METHOD
     assert SolverOptions().method == DEFAULT_METHOD
     # reach_prob and check share the default method
