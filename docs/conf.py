@@ -65,3 +65,18 @@ html_theme_options = {
 }
 html_sidebars = {"index": []}
 html_show_sourcelink = False
+
+
+# -- Signatures ------------------------------------------------------------------------
+#: classes made only through constructor functions: no signature of their own
+NO_SIGNATURE = {"pmc_kit.ltl.Formula", "pmc_kit.ltl.formula.Formula"}
+
+
+def _no_signature(app, what, name, obj, options, signature, return_annotation):
+    if what == "class" and name in NO_SIGNATURE:
+        return "", None
+    return None
+
+
+def setup(app):
+    app.connect("autodoc-process-signature", _no_signature)
