@@ -116,15 +116,7 @@ def _start_policy(B, b, offs, grp, maximize, lower, upper):
     else:
         allowed = q_lo <= red(q_up, offs)[grp]
     leaves = (np.asarray(B.sum(axis=1)).ravel() < 1.0 - 1e-12) | (b > 0)
-    block = _BlockView(B, offs, k)
-    return attractor_policy(block, leaves, b, allowed=allowed, fallback=greedy)
-
-
-class _BlockView:
-    """The attributes of a block that :func:`.topo_start.attractor_policy` reads."""
-
-    def __init__(self, inner, offs, k):
-        self.inner, self.offs, self.k = inner, offs, k
+    return attractor_policy(B, offs, leaves, b, allowed=allowed, fallback=greedy)
 
 
 def solve_quotient(B: sp.csr_matrix, b: np.ndarray, offs: np.ndarray, maximize: bool,

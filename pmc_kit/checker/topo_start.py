@@ -22,17 +22,18 @@ RISK_SWEEPS = 24
 RISK_STEP = 1e-15
 
 
-def attractor_policy(blk, goal_rows, goal_score, allowed=None, fallback=None):
+def attractor_policy(A: sp.csr_matrix, offs: np.ndarray, goal_rows, goal_score, allowed=None,
+                     fallback=None):
     """A row per group moving (in BFS distance) towards the rows ``goal_rows``.
 
-    Only the rows of the mask ``allowed`` (default: all) are used.  Groups that cannot
-    reach a goal row get their row in ``fallback`` (default: their first row).  Returns
-    indices into the block's rows.
+    ``A`` (rows x groups) and ``offs`` (group ``g`` owns rows ``offs[g]:``) are a block's
+    ``inner`` and ``offs``, or a whole quotient.  Only the rows of the mask ``allowed``
+    (default: all) are used.  Groups that cannot reach a goal row get their row in
+    ``fallback`` (default: their first row).  Returns indices into the rows of ``A``.
     """
-    A = blk.inner
-    k = blk.k
+    k = A.shape[1]
     nrows = A.shape[0]
-    grp = np.repeat(np.arange(k), np.diff(np.r_[blk.offs, nrows]))
+    grp = np.repeat(np.arange(k), np.diff(np.r_[offs, nrows]))
     if allowed is not None:
         goal_rows = goal_rows & allowed
     # reverse graph: column (successor group) -> group of the row; node k: the goal
@@ -43,7 +44,7 @@ def attractor_policy(blk, goal_rows, goal_score, allowed=None, fallback=None):
     R = sp.csr_matrix((np.ones(len(src), np.int8), (src, dst)), shape=(k + 1, k + 1))
     _, pred = breadth_first_order(R, k, directed=True, return_predecessors=True)
     pred = pred[:k]
-    pol = blk.offs.copy() if fallback is None else np.array(fallback, copy=True)
+    pol = offs.copy() if fallback is None else np.array(fallback, copy=True)
     # per group the row with the largest probability of moving to pred[g] (or of
     # reaching a goal exit when pred[g] is the goal node)
     want = pred[grp]
@@ -53,7 +54,7 @@ def attractor_policy(blk, goal_rows, goal_score, allowed=None, fallback=None):
     to_goal = (want == k) & goal_rows
     score[to_goal] = 2.0 + goal_score[to_goal]
     reach = want >= 0 if allowed is None else (want >= 0) & allowed
-    best = np.maximum.reduceat(np.where(reach, score, -1.0), blk.offs)
+    best = np.maximum.reduceat(np.where(reach, score, -1.0), offs)
     ok = reach & (score == best[grp]) & (score > 0)
     idx = np.flatnonzero(ok)
     g, first = unique(grp[idx], return_index=True)
@@ -142,6 +143,6 @@ def risk_policy(blk, good, bad):
         pol = np.empty(k, np.int64)
         pol[g] = idx[first]
         return pol
-    pol = attractor_policy(blk, good > 1e-15, good)
+    pol = attractor_policy(blk.inner, blk.offs, good > 1e-15, good)
     pol[g] = idx[first]
     return pol

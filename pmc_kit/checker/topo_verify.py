@@ -103,7 +103,7 @@ def start_policy(blk: Block, bm, maximize: bool, options: SolverOptions):
     out = np.maximum(1.0 - np.asarray(blk.inner.sum(axis=1)).ravel(), 0.0)
     good = np.clip(bm if maximize else out - bm, 0.0, out)
     if options.initial_policy == "attractor":
-        return attractor_policy(blk, good > 1e-15, good)
+        return attractor_policy(blk.inner, blk.offs, good > 1e-15, good)
     return risk_policy(blk, good, out - good)
 
 
