@@ -31,7 +31,7 @@ Examples
 
 from __future__ import annotations
 
-import importlib
+from ._lazy import lazy_names
 
 __version__ = "0.1.0"
 
@@ -53,22 +53,10 @@ _FACADE: dict[str, tuple[str, str | None]] = {
     "errors": ("pmc_kit.errors", None),
 }
 
-_SUBPACKAGES = ("ltl", "automata", "explicit", "prism", "checker", "rl")
+_SUBPACKAGES = ("ltl", "automata", "explicit", "prism", "checker", "planning", "rl")
 
 __all__ = list(_FACADE)
 
 
-def __getattr__(name: str):
-    if name in _FACADE:
-        module, attr = _FACADE[name]
-        mod = importlib.import_module(module)
-        value = mod if attr is None else getattr(mod, attr)
-        globals()[name] = value  # later look-ups skip this function
-        return value
-    if name in _SUBPACKAGES:
-        return importlib.import_module(f"{__name__}.{name}")
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-
-
-def __dir__():
-    return sorted(set(__all__) | {"__version__"} | set(_SUBPACKAGES))
+__getattr__, __dir__ = lazy_names(
+    __name__, {**_FACADE, **{p: (f"{__name__}.{p}", None) for p in _SUBPACKAGES}}, globals())

@@ -24,7 +24,7 @@ Examples
 
 from __future__ import annotations
 
-import importlib
+from .._lazy import lazy_names
 
 #: public name -> the module (under pmc_kit.checker) that defines it
 _NAMES = {
@@ -43,14 +43,5 @@ _NAMES = {
 __all__ = sorted(_NAMES)
 
 
-def __getattr__(name: str):
-    module = _NAMES.get(name)
-    if module is None:
-        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-    value = getattr(importlib.import_module(f".{module}", __name__), name)
-    globals()[name] = value
-    return value
-
-
-def __dir__():
-    return sorted(set(globals()) | set(__all__))
+__getattr__, __dir__ = lazy_names(
+    __name__, {name: (f".{module}", name) for name, module in _NAMES.items()}, globals())

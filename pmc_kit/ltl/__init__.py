@@ -22,8 +22,7 @@ True
 
 from __future__ import annotations
 
-import importlib
-
+from .._lazy import lazy_names
 from .formula import (FALSE, TRUE, And, Ap, Equiv, F, Formula, G, Implies, M, Not, Or, R, U,
                       W, X, Xor)
 from .printing import to_latex, to_prism, to_spot, to_string
@@ -34,16 +33,7 @@ __all__ = [
     "to_string", "nnf", "simplify", "holds",
 ]
 
-_LAZY = {"parse_ltl": "parse", "holds": "semantics", "nnf": "rewrite", "simplify": "rewrite"}
-
-
-def __getattr__(name: str):
-    if name in _LAZY:
-        value = getattr(importlib.import_module(f".{_LAZY[name]}", __name__), name)
-        globals()[name] = value
-        return value
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-
-
-def __dir__():
-    return sorted(set(globals()) | set(__all__))
+__getattr__, __dir__ = lazy_names(__name__, {
+    "parse_ltl": (".parse", "parse_ltl"), "holds": (".semantics", "holds"),
+    "nnf": (".rewrite", "nnf"), "simplify": (".rewrite", "simplify"),
+}, globals())

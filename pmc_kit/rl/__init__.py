@@ -13,7 +13,7 @@ Names are imported lazily, so ``import pmc_kit.rl`` does not import torch.
 
 from __future__ import annotations
 
-import importlib
+from .._lazy import lazy_names
 
 __all__ = ["learn", "run_experiment", "load_config", "LearnResult", "ProductEnv", "RewardConfig",
            "Sensor", "Evaluator", "Evaluation", "METHODS"]
@@ -24,12 +24,5 @@ _WHERE = {"learn": "experiment", "run_experiment": "experiment", "load_config": 
           "Evaluation": "evaluate"}
 
 
-def __getattr__(name: str):
-    if name in _WHERE:
-        mod = importlib.import_module(f".{_WHERE[name]}", __name__)
-        return getattr(mod, name)
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-
-
-def __dir__():
-    return sorted(list(globals()) + __all__)
+__getattr__, __dir__ = lazy_names(
+    __name__, {name: (f".{module}", name) for name, module in _WHERE.items()}, globals())
