@@ -10,7 +10,6 @@ from __future__ import annotations
 import click
 
 from .._typing import DEFAULT_METHOD, METHODS
-
 from .options import CONST, MODEL, POSITIVE, output
 from .printing import json_out, print_check
 
